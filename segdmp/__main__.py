@@ -1,0 +1,5 @@
+import sys
+
+from segdmp.cli import main
+
+sys.exit(main())

@@ -1,0 +1,62 @@
+"""``segdmp course``: build the student notebooks and check that they are current."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from segdmp._paths import kit_root
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("course", help="build student notebooks from solutions/")
+    actions = parser.add_subparsers(dest="course_command", metavar="ACTION", required=True)
+    for name, helptext in (
+        ("build", "write notebooks/ from solutions/ (nbgrader's ClearSolutions + ClearOutput)"),
+        ("check", "exit 1 when notebooks/ is stale against solutions/"),
+        ("execute", "re-run solutions/ in place to refresh their stored outputs"),
+    ):
+        action = actions.add_parser(name, help=helptext)
+        action.add_argument("--solutions", default=str(kit_root() / "solutions"))
+        action.add_argument("--notebooks", default=str(kit_root() / "notebooks"))
+        action.set_defaults(func=_ACTIONS[name])
+    actions.choices["execute"].add_argument(
+        "names", nargs="*", help="solution files to run (default: all of solutions/)"
+    )
+
+
+def run_execute(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from tqdm import tqdm
+
+    from segdmp._course import execute_solution
+
+    paths = [Path(n) for n in args.names] or sorted(Path(args.solutions).glob("*.ipynb"))
+    for path in tqdm(paths, desc="executing solutions", unit="notebook"):
+        execute_solution(path)
+    return 0
+
+
+def run_build(args: argparse.Namespace) -> int:
+    from segdmp._course import build_course
+
+    for path in build_course(args.solutions, args.notebooks):
+        print(f"wrote notebooks/{path.name}")
+    return 0
+
+
+def run_check(args: argparse.Namespace) -> int:
+    from segdmp._course import stale_notebooks
+
+    stale = stale_notebooks(args.solutions, args.notebooks)
+    if stale:
+        print("notebooks/ is stale; run `make notebooks`:", file=sys.stderr)
+        for name in stale:
+            print(f"  {name}", file=sys.stderr)
+        return 1
+    print("notebooks/ is current")
+    return 0
+
+
+_ACTIONS = {"build": run_build, "check": run_check, "execute": run_execute}

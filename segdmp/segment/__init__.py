@@ -1,0 +1,46 @@
+"""Segmenting demonstrations into motions.
+
+Rules from the course report (pauses, points of interest) for pose logs without a gripper
+channel, gripper-event segmentation for recordings that have one, and the paper's five task
+phases (:func:`segment_task`) from gripper events plus a detected insertion.
+"""
+
+from segdmp.segment._gripper import GripperEvent, gripper_events, segment_at_gripper_events
+from segdmp.segment._pauses import (
+    Pause,
+    PauseSegmentation,
+    Segment,
+    find_pauses,
+    segment_at_pauses,
+)
+from segdmp.segment._points_of_interest import PointOfInterest, points_of_interest, speed_mps
+from segdmp.segment._task import (
+    PHASE_NAMES,
+    SegmentationError,
+    TaskSegmentation,
+    advance_along_path,
+    ground_truth_detector,
+    retreat_along_path,
+    segment_task,
+)
+
+__all__ = [
+    "Pause",
+    "PauseSegmentation",
+    "Segment",
+    "find_pauses",
+    "segment_at_pauses",
+    "PointOfInterest",
+    "points_of_interest",
+    "speed_mps",
+    "GripperEvent",
+    "gripper_events",
+    "segment_at_gripper_events",
+    "PHASE_NAMES",
+    "SegmentationError",
+    "TaskSegmentation",
+    "segment_task",
+    "retreat_along_path",
+    "advance_along_path",
+    "ground_truth_detector",
+]

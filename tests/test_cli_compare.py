@@ -1,0 +1,190 @@
+"""``segdmp compare DIR --json`` on small pose logs in the ROS logger's format."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from segdmp.cli import main
+from segdmp.data import Demonstration
+
+KEYS = {
+    "n_demos",
+    "segments",
+    "dmp_error_mm",
+    "dtw_similarity",
+    "dtw_most_similar",
+    "gmm_k_complete",
+    "gmm_k_piecewise",
+    "gmr_complete_error_mm",
+    "gmr_piecewise_error_mm",
+}
+
+
+def _min_jerk(p0, p1, n):
+    s = np.linspace(0.0, 1.0, n)[:, None]
+    return p0 + (p1 - p0) * (10 * s**3 - 15 * s**4 + 6 * s**5)
+
+
+def _log_rows(seed: int):
+    """A 20 Hz pick-and-place; the logger stops for 2 s while the gripper actuates.
+
+    At the grasp nothing is written; at the release it writes rows with logging_active = 0
+    (both happen with ROS loggers). Returns times, positions, active flags, gripper command.
+    """
+    rng = np.random.default_rng(seed)
+    pick = np.array([0.25, -0.20, 0.03]) + np.r_[rng.normal(0, 0.01, 2), 0]
+    place = np.array([0.55, 0.20, 0.03]) + np.r_[rng.normal(0, 0.01, 2), 0]
+    home, up = np.array([0.3, 0.0, 0.25]), np.array([0, 0, 0.1])
+    legs = [
+        (home, pick + up, 2),
+        (pick + up, pick, 1.5),
+        "grasp",
+        (pick, pick + up, 1.5),
+        (pick + up, place + up, 3),
+        (place + up, place, 1.5),
+        "release",
+        (place, place + up, 1.5),
+        (place + up, home, 2),
+    ]
+    t, pos, active, grip = [], [], [], []
+    now, closed = 0.0, 0
+    for leg in legs:
+        if leg == "grasp":
+            now, closed = now + 2.0, 1
+            continue
+        if leg == "release":
+            for _ in range(40):  # rows the logger marks inactive
+                t.append(now)
+                pos.append(pos[-1])
+                active.append(0)
+                grip.append(closed)
+                now += 0.05
+            closed = 0
+            continue
+        pts = _min_jerk(leg[0], leg[1], int(leg[2] * rng.uniform(0.9, 1.1) * 20))
+        for p in pts[1:] if t else pts:
+            t.append(now)
+            pos.append(p)
+            active.append(1)
+            grip.append(closed)
+            now += 0.05 + rng.uniform(-0.004, 0.004)
+    return np.array(t), np.array(pos), np.array(active), np.array(grip, dtype=np.int8)
+
+
+def _write_csv(path, seed):
+    t, pos, active, _ = _log_rows(seed)
+    stamps = pd.Timestamp("2026-01-14 21:12:17.933") + pd.to_timedelta(
+        np.round(t * 1000).astype(np.int64), unit="ms"
+    )
+    frame = pd.DataFrame(
+        {
+            "timestamp": stamps.strftime("%Y-%m-%d %H:%M:%S.%f").str[:-3],
+            "x": pos[:, 0],
+            "y": pos[:, 1],
+            "z": pos[:, 2],
+            "qx": 1.0,
+            "qy": 0.0,
+            "qz": 0.0,
+            "qw": 0.0,
+            "roll": np.pi,
+            "pitch": 0.0,
+            "yaw": 0.0,
+            "logging_active": active,
+        }
+    )
+    frame.to_csv(path, index=False)
+
+
+def _run(capsys, *argv):
+    code = main(["compare", *map(str, argv)])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+@pytest.fixture(scope="module")
+def log_dir(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("logs")
+    for k in range(4):
+        _write_csv(folder / f"demo{k + 1}.csv", k)
+    return folder
+
+
+def test_json_has_the_issue_keys_and_sound_values(capsys, log_dir):
+    code, out, _ = _run(capsys, log_dir, "--json", "--k-max", "6")
+    assert code == 0
+    result = json.loads(out)
+    assert KEYS <= set(result)
+    assert result["n_demos"] == 4
+    assert result["demos"] == ["demo1", "demo2", "demo3", "demo4"]
+    assert result["segmentation"] == "pauses"
+    assert result["segments"] == {f"demo{k}": 1 for k in range(1, 5)}
+    sim = np.array(result["dtw_similarity"])
+    assert sim.shape == (4, 4)
+    np.testing.assert_array_equal(sim, sim.T)
+    np.testing.assert_array_equal(np.diag(sim), 1.0)
+    a, b = result["dtw_most_similar"]
+    i, j = result["demos"].index(a), result["demos"].index(b)
+    assert sim[i, j] == 1.0 and i != j
+    assert 1 <= result["gmm_k_complete"] <= 6 and len(result["gmm_k_piecewise"]) == 1
+    assert result["gmm_samples_complete"] == 800 and result["gmm_samples_piecewise"] == 400
+    assert 0 < result["gmr_complete_error_mm"] < 100
+    assert 0 < result["gmr_piecewise_error_mm"] < 100
+    if result["dmp_error_mm"] is None:
+        assert "segdmp.dmp" in result["dmp_error_note"]
+    else:
+        assert len(result["dmp_error_per_segment_mm"]) == 4
+        assert 0 <= result["dmp_error_mm"] < 20
+
+
+def test_same_command_same_numbers(capsys, log_dir):
+    _, first, _ = _run(capsys, log_dir, "--json", "--k-max", "4", "--seed", "3")
+    _, second, _ = _run(capsys, log_dir, "--json", "--k-max", "4", "--seed", "3")
+    assert first == second
+
+
+def test_human_readable_summary(capsys, log_dir):
+    code, out, _ = _run(capsys, log_dir, "--k-max", "3")
+    assert code == 0
+    assert "4 demonstrations, segmented by pauses" in out
+    assert "DTW most similar pair" in out and "GMR error: complete" in out
+
+
+def test_demonstration_files_with_a_gripper_use_gripper_events(capsys, tmp_path):
+    for k in range(3):
+        t, pos, active, grip = _log_rows(k)
+        keep = active == 1
+        Demonstration(
+            t_s=t[keep],
+            position_m=pos[keep],
+            quaternion_wxyz=np.tile([0.0, 1.0, 0.0, 0.0], (int(keep.sum()), 1)),
+            gripper_command=grip[keep],
+        ).save(tmp_path / f"demo{k + 1}.npz")
+    code, out, _ = _run(capsys, tmp_path, "--json", "--k-max", "3")
+    assert code == 0
+    result = json.loads(out)
+    assert result["segmentation"] == "gripper"
+    assert result["segments"] == {"demo1": 3, "demo2": 3, "demo3": 3}
+    assert len(result["gmm_k_piecewise"]) == 3
+
+
+def test_errors_are_one_line_naming_the_problem(capsys, tmp_path, log_dir):
+    code, _, err = _run(capsys, tmp_path / "missing")
+    assert code == 2 and "no such folder" in err
+    code, _, err = _run(capsys, tmp_path)
+    assert code == 2 and "needs at least 2" in err
+    code, _, err = _run(capsys, log_dir, "--dtw-max-points", "0")
+    assert code == 2 and "--dtw-max-points (0) >= 2" in err
+    for k in range(2):
+        _write_csv(tmp_path / f"d{k}.csv", k)
+    text = (tmp_path / "d1.csv").read_text().splitlines()
+    cells = text[5].split(",")
+    cells[2] = "oops"
+    text[5] = ",".join(cells)
+    (tmp_path / "d1.csv").write_text("\n".join(text) + "\n")
+    code, _, err = _run(capsys, tmp_path)
+    assert code == 2
+    assert "d1.csv" in err and "column 'y', line 6" in err and "Traceback" not in err

@@ -1,0 +1,59 @@
+"""Off-screen drawing of the cell: meshcat pages, a URDF reader with forward kinematics, meshes.
+
+``write_scene_page(demo, "demo.html")`` writes a self-contained animated page of a
+demonstration (arm, gripper, workpieces, TCP path) that plays without network;
+``show_page("demo.html")`` shows it in a notebook through an iframe. The forward kinematics
+here is for drawing only (the simulator has its own).
+"""
+
+from segdmp.viz._assets import (
+    build_reduced_meshes,
+    load_reduced_mesh,
+    reduced_meshes_dir,
+    ur5_urdf_path,
+)
+from segdmp.viz._mesh import (
+    MeshError,
+    MeshPart,
+    decimate_to_triangle_count,
+    decimate_vertex_clustering,
+    load_mesh_parts,
+    read_mesh_file,
+    save_mesh_parts,
+)
+from segdmp.viz._page import (
+    MAX_PAGE_BYTES,
+    PHASE_COLOURS,
+    SceneObject,
+    scene_page_html,
+    show_page,
+    write_scene_page,
+)
+from segdmp.viz._plot import plot_path_3d
+from segdmp.viz._urdf import UrdfError, UrdfJoint, UrdfModel, UrdfVisual, read_urdf
+
+__all__ = [
+    "write_scene_page",
+    "scene_page_html",
+    "show_page",
+    "SceneObject",
+    "MAX_PAGE_BYTES",
+    "PHASE_COLOURS",
+    "plot_path_3d",
+    "read_urdf",
+    "UrdfModel",
+    "UrdfJoint",
+    "UrdfVisual",
+    "UrdfError",
+    "ur5_urdf_path",
+    "build_reduced_meshes",
+    "load_reduced_mesh",
+    "reduced_meshes_dir",
+    "MeshPart",
+    "MeshError",
+    "read_mesh_file",
+    "decimate_vertex_clustering",
+    "decimate_to_triangle_count",
+    "save_mesh_parts",
+    "load_mesh_parts",
+]

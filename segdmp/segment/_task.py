@@ -154,7 +154,7 @@ def segment_task(
         Needs ``gripper_command``.
     detector : callable
         ``detector(demo) -> (K, 2)`` insertion intervals: the CNN's
-        (:meth:`segdmp.cnn.InsertionDetector.detect`), a force-threshold baseline, or
+        (``segdmp.cnn.detect_insertions(model, demo).segments``), a force-threshold baseline, or
         :func:`ground_truth_detector`. Exactly one insertion must be found.
     approach_distance_m : float
         Path length retreated from the insertion end to the approach point (paper: 50 mm).

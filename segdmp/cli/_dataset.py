@@ -1,0 +1,140 @@
+"""``segdmp dataset generate|verify``: make a split of a demonstration dataset, check its files."""
+
+from __future__ import annotations
+
+import argparse
+
+_GENERATORS = ("sim", "synthetic")
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("dataset", help="generate or verify demonstration datasets")
+    actions = parser.add_subparsers(dest="dataset_command", metavar="ACTION", required=True)
+
+    gen = actions.add_parser(
+        "generate",
+        help="generate a split (resumable, parallel, deterministic)",
+        description="Generate demonstrations 0..N-1 of a split into OUT/SPLIT/ with a manifest. "
+        "Files already on disk and verified are skipped; Ctrl-C leaves only complete files.",
+    )
+    gen.add_argument("name", help="dataset name, e.g. insertion-v1")
+    gen.add_argument("--split", required=True, choices=("train", "val", "test"))
+    gen.add_argument("--n", type=int, default=None, help="demonstrations (default: recipe size)")
+    gen.add_argument("--seed", type=int, default=0, help="master seed (default 0)")
+    gen.add_argument("--jobs", type=int, default=1, help="worker processes (default 1)")
+    gen.add_argument("--out", default=None, help="dataset folder (default datasets/NAME)")
+    gen.add_argument(
+        "--generator",
+        choices=_GENERATORS,
+        default="sim",
+        help="sim: the simulated cell (default); synthetic: physics-free F/T signals for "
+        "trying the pipeline (needs --out)",
+    )
+    gen.add_argument("--no-progress", action="store_true", help="no progress bar")
+    gen.set_defaults(func=run_generate)
+
+    ver = actions.add_parser("verify", help="recompute every file's sha256 against the manifest")
+    ver.add_argument("name", help="dataset name, e.g. insertion-v1")
+    ver.add_argument(
+        "--split",
+        action="append",
+        choices=("train", "val", "test"),
+        help="repeatable; default: every split present",
+    )
+    ver.add_argument("--data", default=None, help="dataset folder (default datasets/NAME)")
+    ver.set_defaults(func=run_verify)
+
+
+def run_generate(args: argparse.Namespace) -> int:
+    from segdmp.cli import CommandError
+    from segdmp.datasets import INSERTION_V1, DatasetError, generate, get_recipe, synthetic_teach
+
+    try:
+        recipe = get_recipe(args.name)
+    except ValueError as err:
+        raise CommandError(str(err)) from err
+    teach, generator = None, None
+    if args.generator == "synthetic":
+        if args.out is None:
+            raise CommandError(
+                "--generator synthetic needs --out: synthetic data must not land in datasets/"
+            )
+        teach, generator = synthetic_teach, "synthetic"
+    try:
+        report = generate(
+            args.name,
+            args.split,
+            n=args.n,
+            seed=args.seed,
+            out=args.out,
+            jobs=args.jobs,
+            teach=teach,
+            generator=generator,
+            progress=not args.no_progress,
+        )
+    except (DatasetError, ValueError) as err:
+        raise CommandError(str(err)) from err
+    except ModuleNotFoundError as err:
+        raise CommandError(
+            f"cannot import the generator ({err}); is segdmp.sim installed?"
+        ) from err
+    print(
+        f"{report.folder}: generated {report.generated}, skipped {report.skipped} already "
+        f"verified, in {report.elapsed_s:.1f} s; split digest {report.digest[:16]}..."
+    )
+    if report.generated:
+        full = recipe.split("train").n_demonstrations if recipe is INSERTION_V1 else None
+        per_demo = report.seconds_per_demo
+        line = f"{per_demo:.2f} s per demonstration with --jobs {args.jobs}"
+        if full:
+            line += f"; the full train split ({full}) would take {full * per_demo / 60:.1f} min"
+        print(line)
+    return 0
+
+
+def run_verify(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from segdmp._paths import datasets_dir
+    from segdmp.cli import CommandError
+    from segdmp.datasets import DatasetError, get_recipe, verify
+
+    if args.name == "pick-place-v1":
+        return _verify_pick_place(args)
+    try:
+        recipe = get_recipe(args.name)
+    except ValueError as err:
+        raise CommandError(str(err)) from err
+    root = Path(args.data) if args.data else datasets_dir() / args.name
+    splits = args.split or [s for s in recipe.splits if (root / s / "manifest.json").is_file()]
+    if not splits:
+        raise CommandError(f"{root}: no split with a manifest.json; nothing to verify")
+    failed = False
+    for split in splits:
+        try:
+            report = verify(root / split, progress=False)
+        except DatasetError as err:
+            raise CommandError(str(err)) from err
+        print(report.summary())
+        failed |= not report.ok
+    return 1 if failed else 0
+
+
+def _verify_pick_place(args: argparse.Namespace) -> int:
+    """``pick-place-v1`` has its own single-folder manifest (segdmp.datasets._pick_place)."""
+    from pathlib import Path
+
+    from segdmp._paths import datasets_dir
+    from segdmp.cli import CommandError
+    from segdmp.datasets import DatasetError
+    from segdmp.datasets._pick_place import verify_pick_place_v1
+
+    folder = Path(args.data) if args.data else datasets_dir() / args.name
+    try:
+        problems = verify_pick_place_v1(folder)
+    except DatasetError as err:
+        raise CommandError(str(err)) from err
+    for problem in problems:
+        print(f"  {problem}")
+    print(f"{folder}: {'OK' if not problems else 'FAILED'} ({len(problems)} problems)")
+    return 1 if problems else 0

@@ -1,0 +1,299 @@
+"""Training the insertion CNN (paper Sec. IV-A.2).
+
+- Inputs: every stride-10 window of every training demonstration, labelled by eq. 15
+  (:func:`segdmp.cnn.window_labels`); undefined windows are not used. Windows are cut on the fly
+  from one concatenated signal array, never stored.
+- Normalisation: per-channel mean and standard deviation over all samples of the training
+  demonstrations (stored in the network's buffers and in the JSON beside the weights).
+- Balanced sampling: each batch holds ``batch_size / 2`` positive and ``batch_size / 2``
+  negative windows drawn uniformly with replacement by a seeded generator.
+- Loss: cross-entropy of the 2-way softmax plus ``localisation_weight`` times the mean squared
+  error of (start, end) on the positive windows only. Both heads are trained together from the
+  start (the paper trains the classification first; one joint stage is simpler and the heads
+  have separate blocks).
+- Adam; after every epoch of ``steps_per_epoch`` batches the validation loss (same loss, every
+  labelled window of every validation demonstration, the two classes weighted equally, computed
+  with the whole-demonstration pass) decides early stopping: training stops after ``patience``
+  epochs without improvement, or at the time budget, and the best epoch's weights are returned.
+- Deterministic: the seed fixes initialisation and sampling; torch's deterministic algorithms are
+  switched on and the thread count is set for the run (both restored afterwards).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import dataclasses
+import math
+import time
+from collections.abc import Iterator, Sequence
+
+import numpy as np
+import torch
+from torch import nn
+
+from segdmp.cnn._evaluation import DetectionScores, score_detections
+from segdmp.cnn._inference import demonstration_signals, detection_from_outputs, window_outputs
+from segdmp.cnn._model import N_SIGNALS, InsertionCNN
+from segdmp.cnn._windows import WINDOW_STRIDE, pad_signals, window_labels, window_starts
+from segdmp.data import Demonstration, DemonstrationError
+
+__all__ = [
+    "TrainingConfig",
+    "TrainingResult",
+    "WindowSet",
+    "signal_statistics",
+    "validation_report",
+    "train_detector",
+]
+
+
+@dataclasses.dataclass(frozen=True)
+class TrainingConfig:
+    """Hyper-parameters of :func:`train_detector` (defaults: the shipped network)."""
+
+    seed: int = 0
+    trunk_filters: tuple[int, int, int] = (32, 64, 128)
+    head_filters: int = 32
+    batch_size: int = 64
+    learning_rate: float = 1e-3
+    localisation_weight: float = 1.0
+    steps_per_epoch: int = 250
+    max_epochs: int = 30
+    patience: int = 4
+    max_minutes: float | None = 25.0
+    threads: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.batch_size < 2 or self.batch_size % 2:
+            raise ValueError(f"batch_size must be even and >= 2, got {self.batch_size}")
+        if self.steps_per_epoch < 1 or self.max_epochs < 1 or self.patience < 1:
+            raise ValueError("steps_per_epoch, max_epochs and patience must be >= 1")
+        if self.learning_rate <= 0 or self.localisation_weight < 0:
+            raise ValueError("learning_rate must be > 0 and localisation_weight >= 0")
+
+    def to_dict(self) -> dict:
+        return {
+            k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(self).items()
+        }
+
+
+def signal_statistics(demos: Sequence[Demonstration]) -> tuple[np.ndarray, np.ndarray]:
+    """Per-channel mean and std (9,) over all samples; a constant channel gets std 1."""
+    if not demos:
+        raise ValueError("need at least one demonstration for the normalisation")
+    total = np.zeros(N_SIGNALS)
+    total_sq = np.zeros(N_SIGNALS)
+    count = 0
+    for demo in demos:
+        x = demonstration_signals(demo).astype(np.float64)
+        total += x.sum(axis=0)
+        total_sq += np.square(x).sum(axis=0)
+        count += len(x)
+    mean = total / count
+    std = np.sqrt(np.maximum(total_sq / count - mean**2, 0.0))
+    std[std < 1e-9] = 1.0
+    return mean, std
+
+
+class WindowSet:
+    """The eq. 15-labelled windows of some demonstrations, cut on demand.
+
+    Attributes
+    ----------
+    positives, negatives : (P,), (Q,) int64
+        Rows of the window table with label 1 and 0.
+    """
+
+    def __init__(self, demos: Sequence[Demonstration], window: int, stride: int = WINDOW_STRIDE):
+        signals, rows, labels, targets = [], [], [], []
+        offset = 0
+        for demo in demos:
+            if demo.insertion_intervals is None:
+                raise DemonstrationError(f"{demo.source}: no 'insertion_intervals' to train on")
+            x = pad_signals(demonstration_signals(demo), window, stride)
+            starts = window_starts(demo.n_samples, window, stride)
+            y, t = window_labels(starts, demo.insertion_intervals, window)
+            signals.append(x)
+            rows.append(offset + starts)
+            labels.append(y)
+            targets.append(t)
+            offset += len(x)
+        self.window = window
+        self.signals = torch.from_numpy(np.concatenate(signals))
+        self.starts = np.concatenate(rows)
+        self.labels = np.concatenate(labels)
+        self.targets = np.concatenate(targets)
+        self.positives = np.flatnonzero(self.labels == 1)
+        self.negatives = np.flatnonzero(self.labels == 0)
+
+    def batch(self, rows: np.ndarray) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """(B, window, 9) raw windows, (B,) labels, (B, 2) targets (nan for negatives)."""
+        index = torch.from_numpy(self.starts[rows])[:, None] + torch.arange(self.window)[None, :]
+        return (
+            self.signals[index],
+            torch.from_numpy(self.labels[rows].astype(np.int64)),
+            torch.from_numpy(self.targets[rows]),
+        )
+
+
+@dataclasses.dataclass
+class TrainingResult:
+    """A trained network and how it got there.
+
+    Attributes
+    ----------
+    model : InsertionCNN
+        In eval mode, with the best epoch's weights and the normalisation set.
+    history : list of dict
+        Per epoch: ``epoch``, ``train_loss``, ``val_loss``, ``val_recall``, ``val_precision``.
+    best_epoch : int
+    elapsed_s : float
+    stopped_because : str
+    val_scores : DetectionScores
+        Of the returned network on the validation demonstrations.
+    """
+
+    model: InsertionCNN
+    history: list[dict]
+    best_epoch: int
+    elapsed_s: float
+    stopped_because: str
+    val_scores: DetectionScores
+
+
+def _loss(logits, location, labels, targets, weight: float) -> torch.Tensor:
+    loss = nn.functional.cross_entropy(logits, labels)
+    positive = labels == 1
+    if weight > 0 and torch.any(positive):
+        loss = loss + weight * nn.functional.mse_loss(location[positive], targets[positive])
+    return loss
+
+
+def validation_report(
+    model: InsertionCNN, demos: Sequence[Demonstration], localisation_weight: float = 1.0
+) -> tuple[float, DetectionScores]:
+    """Validation loss (classes weighted equally) and detection scores, whole-demo pass."""
+    ce_pos, ce_neg, mse, n_pos, n_neg = 0.0, 0.0, 0.0, 0, 0
+    predicted, truth = [], []
+    for demo in demos:
+        signals = demonstration_signals(demo)
+        starts, p, location = window_outputs(model, signals)
+        labels, targets = window_labels(starts, demo.insertion_intervals, model.window)
+        p = np.clip(p, 1e-12, 1 - 1e-12)
+        pos, neg = labels == 1, labels == 0
+        ce_pos += float(-np.log(p[pos]).sum())
+        ce_neg += float(-np.log(1 - p[neg]).sum())
+        mse += float(np.square(location[pos] - targets[pos]).mean(axis=1).sum())
+        n_pos += int(pos.sum())
+        n_neg += int(neg.sum())
+        detection = detection_from_outputs(starts, p, location, len(signals), model.window)
+        predicted.append(detection.segments)
+        truth.append(demo.insertion_intervals)
+    loss = 0.5 * (ce_pos / max(n_pos, 1) + ce_neg / max(n_neg, 1))
+    loss += localisation_weight * mse / max(n_pos, 1)
+    return loss, score_detections(predicted, truth)
+
+
+@contextlib.contextmanager
+def _torch_settings(threads: int | None) -> Iterator[None]:
+    old_threads = torch.get_num_threads()
+    old_deterministic = torch.are_deterministic_algorithms_enabled()
+    try:
+        if threads is not None:
+            torch.set_num_threads(int(threads))
+        torch.use_deterministic_algorithms(True)
+        yield
+    finally:
+        torch.set_num_threads(old_threads)
+        torch.use_deterministic_algorithms(old_deterministic)
+
+
+def train_detector(
+    train_demos: Sequence[Demonstration],
+    val_demos: Sequence[Demonstration],
+    config: TrainingConfig = TrainingConfig(),
+    progress: bool = True,
+) -> TrainingResult:
+    """Train an :class:`InsertionCNN` as the module docstring describes.
+
+    Raises
+    ------
+    ValueError
+        When the training windows hold no positive or no negative window.
+    """
+    if not val_demos:
+        raise ValueError("train_detector needs validation demonstrations for early stopping")
+    with _torch_settings(config.threads):
+        torch.manual_seed(config.seed)
+        model = InsertionCNN(config.trunk_filters, config.head_filters)
+        model.set_normalisation(*signal_statistics(train_demos))
+        windows = WindowSet(train_demos, model.window)
+        if len(windows.positives) == 0 or len(windows.negatives) == 0:
+            raise ValueError(
+                f"the training windows hold {len(windows.positives)} positive and "
+                f"{len(windows.negatives)} negative windows; eq. 15 needs both"
+            )
+        generator = torch.Generator().manual_seed(config.seed)
+        optimiser = torch.optim.Adam(model.parameters(), lr=config.learning_rate)
+        half = config.batch_size // 2
+        history: list[dict] = []
+        best_loss, best_epoch, best_state = math.inf, 0, copy.deepcopy(model.state_dict())
+        stopped = "max_epochs"
+        start = time.perf_counter()
+        bar = None
+        if progress:
+            from tqdm.auto import tqdm
+
+            bar = tqdm(total=config.max_epochs * config.steps_per_epoch, desc="train", unit="batch")
+        try:
+            for epoch in range(1, config.max_epochs + 1):
+                model.train()
+                running = 0.0
+                for _ in range(config.steps_per_epoch):
+                    pick_pos = torch.randint(len(windows.positives), (half,), generator=generator)
+                    pick_neg = torch.randint(len(windows.negatives), (half,), generator=generator)
+                    rows = np.concatenate(
+                        [windows.positives[pick_pos.numpy()], windows.negatives[pick_neg.numpy()]]
+                    )
+                    x, labels, targets = windows.batch(rows)
+                    logits, location = model(x)
+                    loss = _loss(logits, location, labels, targets, config.localisation_weight)
+                    optimiser.zero_grad()
+                    loss.backward()
+                    optimiser.step()
+                    running += loss.item()
+                    if bar is not None:
+                        bar.update(1)
+                model.eval()
+                val_loss, scores = validation_report(model, val_demos, config.localisation_weight)
+                history.append(
+                    {
+                        "epoch": epoch,
+                        "train_loss": running / config.steps_per_epoch,
+                        "val_loss": val_loss,
+                        "val_recall": scores.recall,
+                        "val_precision": scores.precision,
+                    }
+                )
+                if bar is not None:
+                    bar.set_postfix(val_loss=f"{val_loss:.3f}", recall=f"{scores.recall:.2f}")
+                if val_loss < best_loss:
+                    best_loss, best_epoch = val_loss, epoch
+                    best_state = copy.deepcopy(model.state_dict())
+                elif epoch - best_epoch >= config.patience:
+                    stopped = "early_stopping"
+                    break
+                minutes = (time.perf_counter() - start) / 60.0
+                if config.max_minutes is not None and minutes >= config.max_minutes:
+                    stopped = "time_budget"
+                    break
+        finally:
+            if bar is not None:
+                bar.close()
+        model.load_state_dict(best_state)
+        model.eval()
+        _, val_scores = validation_report(model, val_demos, config.localisation_weight)
+    return TrainingResult(
+        model, history, best_epoch, time.perf_counter() - start, stopped, val_scores
+    )

@@ -1,0 +1,246 @@
+"""The CNN: eq. 15 windows, the network, the exact whole-demo pass, merging, scoring, baseline."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.stats
+import torch
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import segdmp.cnn as cnn
+from segdmp.data import DemonstrationError
+from segdmp.datasets import synthetic_teach
+
+# -- windows and eq. 15 --------------------------------------------------------------------------
+
+
+def test_padding_rule():
+    assert cnn.padded_length(1) == 1000
+    assert cnn.padded_length(1000) == 1000
+    assert cnn.padded_length(1001) == 1010
+    assert cnn.padded_length(7500) == 7500
+    x = np.arange(12.0).reshape(6, 2)
+    padded = cnn.pad_signals(x, window=10, stride=3)
+    assert padded.shape == (10, 2)
+    assert np.array_equal(padded[:6], x) and np.all(padded[6:] == x[-1])  # edge replication
+    assert cnn.window_starts(600).tolist() == [0]
+    starts = cnn.window_starts(1234)
+    assert starts[-1] + 1000 >= 1234 and np.all(np.diff(starts) == 10)  # every sample covered
+
+
+def test_eq15_labels_by_hand():
+    starts = np.array([0, 100, 200, 300, 400])
+    # insertion [900, 1100): window [0, 1000) covers 50 %, [100, 1100) 100 %
+    labels, targets = cnn.window_labels(starts, [[900, 1100]])
+    assert labels.tolist() == [-1, 1, 1, 1, 1]
+    assert targets[1].tolist() == pytest.approx([0.8, 1.0])
+    labels, _ = cnn.window_labels(np.array([0, 40, 41, 160, 161]), [[940, 1140]])
+    # coverage 60/200 = 0.3 -> negative; 100/200 = 0.5 -> unused; 0.7 -> positive
+    assert cnn.insertion_coverage(np.array([0]), [[940, 1140]])[0, 0] == pytest.approx(0.3)
+    assert labels.tolist() == [0, -1, -1, 1, 1]
+    labels, targets = cnn.window_labels(starts, np.zeros((0, 2), dtype=int))
+    assert np.all(labels == 0) and np.all(np.isnan(targets))
+
+
+@settings(deadline=None, max_examples=80)
+@given(
+    start=st.integers(0, 3000),
+    length=st.integers(1, 1500),
+    window_start=st.integers(0, 3000),
+)
+def test_eq15_property(start, length, window_start):
+    starts = np.array([window_start])
+    iv = np.array([[start, start + length]])
+    r = cnn.insertion_coverage(starts, iv)[0, 0]
+    label, target = cnn.window_labels(starts, iv)
+    expected = 1 if r >= 0.7 else 0 if r <= 0.3 else -1
+    assert label[0] == expected
+    if expected == 1:
+        assert 0.0 <= target[0, 0] < target[0, 1] <= 1.0
+        covered = (target[0, 1] - target[0, 0]) * 1000
+        assert covered == pytest.approx(r * length, abs=1e-3)
+
+
+# -- the network ---------------------------------------------------------------------------------
+
+
+def _randomised(model: cnn.InsertionCNN, seed: int = 0) -> cnn.InsertionCNN:
+    """Eval-mode model with non-trivial batch-norm statistics and normalisation."""
+    gen = torch.Generator().manual_seed(seed)
+    with torch.no_grad():
+        for module in model.modules():
+            if isinstance(module, torch.nn.BatchNorm1d):
+                module.running_mean.copy_(torch.randn(module.num_features, generator=gen))
+                module.running_var.copy_(torch.rand(module.num_features, generator=gen) + 0.5)
+                module.weight.copy_(torch.rand(module.num_features, generator=gen) + 0.5)
+                module.bias.copy_(torch.randn(module.num_features, generator=gen) * 0.1)
+    model.set_normalisation(np.linspace(-1, 1, 9), np.linspace(0.5, 2, 9))
+    return model.eval()
+
+
+def test_architecture_as_stated():
+    torch.manual_seed(0)
+    model = cnn.InsertionCNN()
+    n_params = sum(p.numel() for p in model.parameters())
+    assert n_params == 135_972  # as the module docstring states
+    assert model.head_length == 58
+    logits, location = model.eval()(torch.zeros(3, 1000, 9))
+    assert logits.shape == location.shape == (3, 2)
+    with pytest.raises(ValueError, match=r"\(B, 1000, 9\)"):
+        model(torch.zeros(3, 999, 9))
+    with pytest.raises(ValueError, match="three trunk filter counts"):
+        cnn.InsertionCNN((8, 8))
+
+
+@pytest.mark.parametrize("n_samples", [1000, 2345, 7500])
+def test_whole_demo_pass_equals_window_by_window(n_samples):
+    torch.manual_seed(1)
+    model = _randomised(cnn.InsertionCNN())
+    signals = np.random.default_rng(n_samples).normal(0, 3, (n_samples, 9)).astype(np.float32)
+    starts, p_whole, loc_whole = cnn.window_outputs(model, signals, whole_demo=True)
+    starts_w, p_win, loc_win = cnn.window_outputs(model, signals, whole_demo=False)
+    assert np.array_equal(starts, starts_w)
+    assert len(starts) == (cnn.padded_length(n_samples) - 1000) // 10 + 1
+    assert np.max(np.abs(loc_whole - loc_win)) < 1e-4
+    assert np.max(np.abs(p_whole - p_win)) < 1e-5
+    assert np.ptp(loc_whole) > 1e-3  # the outputs really vary between windows
+
+
+@settings(deadline=None, max_examples=8)
+@given(n_samples=st.integers(1000, 1400), seed=st.integers(0, 100))
+def test_whole_demo_pass_exact_for_any_length(n_samples, seed):
+    torch.manual_seed(seed)
+    model = _randomised(cnn.InsertionCNN((4, 6, 8), head_filters=4), seed)
+    x = torch.from_numpy(np.random.default_rng(seed).normal(0, 2, (n_samples, 9)).astype("f4"))
+    with torch.no_grad():
+        starts, logits, location = model.scan(x)
+        windows = torch.stack([x[n : n + 1000] for n in starts])
+        ref_logits, ref_location = model(windows)
+    assert torch.allclose(logits, ref_logits, atol=1e-5)
+    assert torch.allclose(location, ref_location, atol=1e-5)
+
+
+def test_scan_refuses_training_mode_and_bad_shapes():
+    model = cnn.InsertionCNN((4, 4, 4), head_filters=2)
+    with pytest.raises(RuntimeError, match="eval mode"):
+        model.train().scan(torch.zeros(1000, 9))
+    with pytest.raises(ValueError, match="T >= 1000"):
+        model.eval().scan(torch.zeros(999, 9))
+
+
+# -- inference -----------------------------------------------------------------------------------
+
+
+def test_merge_rule():
+    windows = [[100, 200], [105, 210], [98, 190], [500, 600], [510, 590], [900, 950]]
+    merged = cnn.merge_window_segments(windows, min_windows=2)
+    assert merged.tolist() == [[100, 200], [505, 595]]  # medians; the lone window is dropped
+    assert cnn.merge_window_segments(windows, min_windows=1).tolist()[-1] == [900, 950]
+    assert cnn.merge_window_segments(np.zeros((0, 2))).shape == (0, 2)
+
+
+@settings(deadline=None, max_examples=50)
+@given(
+    st.lists(
+        st.tuples(st.integers(0, 2000), st.integers(1, 400)).map(lambda t: [t[0], t[0] + t[1]]),
+        max_size=30,
+    ),
+    st.integers(1, 4),
+)
+def test_merge_property(windows, min_windows):
+    merged = cnn.merge_window_segments(np.array(windows).reshape(-1, 2), min_windows)
+    assert np.all(merged[:, 1] > merged[:, 0])
+    assert len(merged) <= len(windows) // min_windows
+    if len(windows) and min_windows == 1:
+        arr = np.array(windows)
+        assert merged[:, 0].min() >= arr[:, 0].min() and merged[:, 1].max() <= arr[:, 1].max()
+
+
+def test_detection_on_a_demo_shorter_than_one_window():
+    model = _randomised(cnn.InsertionCNN((4, 4, 4), head_filters=2))
+    demo = synthetic_teach("usb", seed=1).slice(0, 600)
+    detection = cnn.detect_insertions(model, demo, threshold=0.0, min_windows=1)
+    assert detection.window_starts.tolist() == [0]
+    assert detection.segments.shape == (1, 2)
+    assert 0 <= detection.segments[0, 0] < detection.segments[0, 1] <= 600
+
+
+def test_bad_signals_are_refused():
+    model = cnn.InsertionCNN((4, 4, 4), head_filters=2)
+    with pytest.raises(DemonstrationError, match="NaN"):
+        cnn.detect_insertions(model, np.full((1200, 9), np.nan))
+    with pytest.raises(DemonstrationError, match=r"\(N, 9\)"):
+        cnn.detect_insertions(model, np.zeros((1200, 6)))
+    demo = synthetic_teach("usb", seed=1).replace(linear_velocity_mps=None)
+    with pytest.raises(DemonstrationError, match="linear_velocity_mps"):
+        cnn.detect_insertions(model, demo)
+
+
+# -- evaluation ----------------------------------------------------------------------------------
+
+
+def test_paper_rule_is_strictly_more_than_half():
+    true = [np.array([[100, 200]])]
+    half = cnn.score_detections([np.array([[150, 260]])], true)  # covers exactly 50 %
+    assert (half.tp, half.fp, half.fn) == (0, 1, 1)
+    more = cnn.score_detections([np.array([[149, 260]])], true)
+    assert (more.tp, more.fp, more.fn) == (1, 0, 0)
+    assert more.iou_tp == 0  # IoU = 51 / 111 < 0.5
+    assert more.start_error_s == pytest.approx(49 / 125)
+    assert more.end_error_s == pytest.approx(60 / 125)
+
+
+def test_matching_is_one_to_one():
+    scores = cnn.score_detections(
+        [np.array([[100, 200], [120, 190]]), np.zeros((0, 2)), np.array([[0, 10]])],
+        [np.array([[100, 200]]), np.array([[5, 50]]), np.zeros((0, 2))],
+    )
+    assert (scores.tp, scores.fp, scores.fn) == (1, 2, 1)
+    assert scores.recall == pytest.approx(0.5) and scores.precision == pytest.approx(1 / 3)
+    table = scores.table("CNN")
+    assert "actual +" in table and "recall" in table
+
+
+@pytest.mark.parametrize("k, n", [(55, 58), (55, 62), (0, 10), (10, 10), (3, 7)])
+def test_wilson_interval_matches_scipy(k, n):
+    ref = scipy.stats.binomtest(k, n).proportion_ci(0.95, method="wilson")
+    assert cnn.wilson_interval(k, n) == pytest.approx((ref.low, ref.high), abs=1e-9)
+
+
+def test_paper_table_i_intervals():
+    # Table I of the paper: 55 of 58 found, 55 of 62 detections correct
+    assert cnn.wilson_interval(55, 58) == pytest.approx((0.859, 0.982), abs=1e-3)
+    assert np.isnan(cnn.wilson_interval(0, 0)[0])
+    with pytest.raises(ValueError):
+        cnn.wilson_interval(5, 3)
+
+
+def test_scoring_rejects_bad_input():
+    with pytest.raises(ValueError, match="2 demonstrations but truth has 1"):
+        cnn.score_detections([np.zeros((0, 2))] * 2, [np.zeros((0, 2))])
+    with pytest.raises(ValueError, match="end > start"):
+        cnn.score_detections([np.array([[5, 5]])], [np.zeros((0, 2))])
+
+
+# -- the threshold baseline ----------------------------------------------------------------------
+
+
+def test_hysteresis_by_hand():
+    signal = np.array([0, 5, 11, 7, 4, 6, 2, 0, 12, 12, 1], dtype=float)
+    assert cnn.hysteresis_segments(signal, on=10, off=3).tolist() == [[2, 6], [8, 10]]
+    assert cnn.hysteresis_segments(np.zeros(5), 1, 0.5).shape == (0, 2)
+    with pytest.raises(ValueError, match="off < on"):
+        cnn.hysteresis_segments(signal, on=3, off=3)
+
+
+def test_baseline_fit_and_detect():
+    demos = [synthetic_teach(t, seed=s) for s in range(3) for t in ("usb", "pipe", "put-down")]
+    detector = cnn.fit_force_threshold(demos)
+    assert detector.off_N < detector.on_N
+    truth = [d.insertion_intervals for d in demos]
+    fitted = cnn.score_detections([detector.detect(d) for d in demos], truth)
+    naive = cnn.ForceThresholdDetector(on_N=100.0, off_N=50.0)
+    blind = cnn.score_detections([naive.detect(d) for d in demos], truth)
+    assert blind.tp == 0 and fitted.tp > 0

@@ -1,0 +1,218 @@
+"""Training (seeded, deterministic, early stopping), weights files, and the ``segdmp cnn`` CLI."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+import segdmp.cnn as cnn
+import segdmp.datasets as ds
+from segdmp.cli import main
+
+TINY = dict(trunk_filters=(4, 8, 8), head_filters=4, batch_size=16, steps_per_epoch=15)
+
+
+def _demos(split: str, n: int):
+    out = []
+    for i in range(n):
+        spec = ds.demonstration_spec(ds.INSERTION_V1, split, i, 0)
+        out.append(
+            ds.synthetic_teach(
+                spec.task,
+                seed=spec.demonstrator_seed,
+                goal_offset_m=spec.goal_offset_m,
+                goal_yaw_rad=spec.goal_yaw_rad,
+            )
+        )
+    return out
+
+
+@pytest.fixture(scope="module")
+def train_demos():
+    return _demos("train", 12)
+
+
+@pytest.fixture(scope="module")
+def val_demos():
+    return _demos("val", 6)
+
+
+def test_window_set_balances_and_labels(train_demos):
+    windows = cnn.WindowSet(train_demos, 1000)
+    assert len(windows.positives) > 0 and len(windows.negatives) > len(windows.positives)
+    x, labels, targets = windows.batch(
+        np.concatenate([windows.positives[:3], windows.negatives[:2]])
+    )
+    assert x.shape == (5, 1000, 9) and x.dtype == torch.float32
+    assert labels.tolist() == [1, 1, 1, 0, 0]
+    assert torch.all(torch.isfinite(targets[:3])) and torch.all(torch.isnan(targets[3:]))
+    first = train_demos[0].cnn_signals()
+    row = 0
+    assert np.allclose(windows.batch(np.array([row]))[0][0].numpy(), first[:1000], atol=1e-6)
+
+
+def test_normalisation_statistics(train_demos):
+    mean, std = cnn.signal_statistics(train_demos)
+    stacked = np.concatenate([d.cnn_signals() for d in train_demos])
+    assert np.allclose(mean, stacked.mean(axis=0), atol=1e-5)
+    assert np.allclose(std, stacked.std(axis=0), rtol=1e-3)
+
+
+def test_training_is_deterministic_and_learns(train_demos, val_demos):
+    config = cnn.TrainingConfig(seed=3, max_epochs=2, patience=2, threads=1, **TINY)
+    before = torch.get_num_threads()
+    first = cnn.train_detector(train_demos, val_demos, config, progress=False)
+    assert torch.get_num_threads() == before  # the thread setting is restored
+    second = cnn.train_detector(train_demos, val_demos, config, progress=False)
+    state_a, state_b = first.model.state_dict(), second.model.state_dict()
+    assert all(torch.equal(state_a[k], state_b[k]) for k in state_a)
+    other = cnn.train_detector(
+        train_demos, val_demos, cnn.TrainingConfig(seed=4, max_epochs=1, **TINY), progress=False
+    )
+    assert not torch.equal(other.model.classifier.weight, first.model.classifier.weight)
+    assert [h["epoch"] for h in first.history] == [1, 2]
+    assert first.best_epoch in (1, 2)
+    # the network learnt something: validation loss below chance (ln 2 for the classes alone)
+    assert min(h["val_loss"] for h in first.history) < np.log(2)
+    assert np.allclose(first.model.signal_mean.numpy(), cnn.signal_statistics(train_demos)[0])
+
+
+def test_early_stopping_keeps_the_best_epoch(train_demos, val_demos):
+    config = cnn.TrainingConfig(seed=0, max_epochs=6, patience=1, learning_rate=0.05, **TINY)
+    result = cnn.train_detector(train_demos, val_demos, config, progress=False)
+    losses = [h["val_loss"] for h in result.history]
+    assert result.best_epoch == int(np.argmin(losses)) + 1
+    if result.stopped_because == "early_stopping":
+        assert len(losses) == result.best_epoch + 1
+    val_loss, _ = cnn.validation_report(result.model, val_demos)
+    assert val_loss == pytest.approx(min(losses), rel=1e-5)
+
+
+def test_training_needs_both_classes(val_demos):
+    negatives = [d for d in _demos("train", 12) if len(d.insertion_intervals) == 0]
+    with pytest.raises(ValueError, match="0 positive"):
+        cnn.train_detector(negatives, val_demos, cnn.TrainingConfig(max_epochs=1, **TINY), False)
+    with pytest.raises(ValueError, match="batch_size must be even"):
+        cnn.TrainingConfig(batch_size=7)
+
+
+# -- weights -------------------------------------------------------------------------------------
+
+
+@pytest.fixture()
+def tiny_model():
+    torch.manual_seed(0)
+    model = cnn.InsertionCNN((4, 8, 8), head_filters=4)
+    model.set_normalisation(np.arange(9.0), np.arange(1.0, 10.0))
+    return model.eval()
+
+
+def test_weights_round_trip(tmp_path, tiny_model):
+    path = cnn.save_detector(tmp_path / "w.pt", tiny_model, {"seed": 0, "score": np.float64(0.5)})
+    model, meta = cnn.load_detector(path)
+    assert meta["info"] == {"seed": 0, "score": 0.5}
+    assert meta["normalisation"]["std"] == pytest.approx(list(range(1, 10)))
+    x = torch.randn(2, 1000, 9)
+    with torch.no_grad():
+        assert torch.equal(model(x)[0], tiny_model(x)[0])
+    assert path.stat().st_size < cnn.MAX_WEIGHTS_BYTES
+    full = cnn.save_detector(tmp_path / "full.pt", cnn.InsertionCNN())
+    assert full.stat().st_size < cnn.MAX_WEIGHTS_BYTES
+
+
+def test_weights_errors_name_the_file(tmp_path, tiny_model):
+    with pytest.raises(cnn.WeightsError, match="no such weights file"):
+        cnn.load_detector(tmp_path / "none.pt")
+    path = cnn.save_detector(tmp_path / "w.pt", tiny_model)
+    meta_path = tmp_path / "w.json"
+    meta = json.loads(meta_path.read_text())
+    # a pickle that is not a tensor state dict is refused by weights_only=True
+    torch.save({"payload": object.__new__(_NotATensor)}, path)
+    meta["weights_sha256"] = ds.file_sha256(path)
+    meta_path.write_text(json.dumps(meta))
+    with pytest.raises(cnn.WeightsError, match="not a loadable tensor state dict"):
+        cnn.load_detector(path)
+    cnn.save_detector(path, tiny_model)
+    path.write_bytes(path.read_bytes() + b"\0")
+    with pytest.raises(cnn.WeightsError, match="sha256 differs"):
+        cnn.load_detector(path)
+    cnn.save_detector(path, tiny_model)
+    meta = json.loads(meta_path.read_text())
+    meta["architecture"]["head_filters"] = 5
+    meta_path.write_text(json.dumps(meta))
+    with pytest.raises(cnn.WeightsError, match="does not fit the architecture"):
+        cnn.load_detector(path)
+    meta_path.unlink()
+    with pytest.raises(cnn.WeightsError, match="w.json: the JSON beside the weights is missing"):
+        cnn.load_detector(path)
+    with pytest.raises(cnn.WeightsError, match="must end in .pt"):
+        cnn.save_detector(tmp_path / "w.pth", tiny_model)
+
+
+class _NotATensor:
+    pass
+
+
+# -- command line --------------------------------------------------------------------------------
+
+
+def test_cli_train_and_evaluate(tmp_path, capsys, monkeypatch):
+    for split, n in (("train", 12), ("val", 6), ("test", 6)):
+        ds.generate(
+            "insertion-v1",
+            split,
+            n=n,
+            out=tmp_path,
+            teach=ds.synthetic_teach,
+            generator="synthetic",
+            progress=False,
+        )
+    monkeypatch.setattr(cnn.TrainingConfig, "__init__", _tiny_config_init)
+    weights = tmp_path / "w.pt"
+    args = ["cnn", "train", "--data", str(tmp_path), "--out", str(weights), "--seed", "0"]
+    assert main(args + ["--max-epochs", "1", "--threads", "1", "--no-progress"]) == 0
+    assert "trained in" in capsys.readouterr().out
+    meta = json.loads(weights.with_suffix(".json").read_text())
+    info = meta["info"]
+    assert info["seed"] == 0
+    assert (
+        info["training_data"]["train"]["digest"] == ds.read_manifest(tmp_path / "train")["digest"]
+    )
+    assert {"recall", "precision"} <= set(info["metrics"]["val"])
+    assert info["baseline"]["detector"]["on_N"] > 0
+    args = ["cnn", "evaluate", "--data", str(tmp_path), "--weights", str(weights), "--json"]
+    assert main(args) == 0
+    report = json.loads(capsys.readouterr().out)
+    for key in (
+        "recall",
+        "precision",
+        "tp",
+        "fp",
+        "fn",
+        "iou_recall",
+        "start_error_s",
+        "end_error_s",
+    ):
+        assert key in report
+    expected = sum(e["n_insertions"] for e in ds.read_manifest(tmp_path / "test")["files"])
+    assert report["tp"] + report["fn"] == report["n_true"] == expected > 0
+    assert "baseline" in report
+    assert main(["cnn", "evaluate", "--data", str(tmp_path), "--weights", str(weights)]) == 0
+    assert "force threshold baseline" in capsys.readouterr().out
+    assert {"val", "test"} <= set(info["metrics"]) and "test" in info["training_data"]
+    assert main(["cnn", "evaluate", "--data", str(tmp_path / "x"), "--weights", str(weights)]) == 2
+    assert "manifest.json" in capsys.readouterr().err
+    args = ["cnn", "train", "--data", str(tmp_path / "val"), "--out", str(weights)]
+    assert main(args + ["--no-progress"]) == 2  # a split folder is not a dataset folder
+    assert "holding train/ and val/" in capsys.readouterr().err
+
+
+_ORIGINAL_INIT = cnn.TrainingConfig.__init__
+
+
+def _tiny_config_init(self, **kwargs):
+    # The CLI builds the shipped configuration; shrink the network so the test stays fast.
+    _ORIGINAL_INIT(self, **{**kwargs, **TINY})

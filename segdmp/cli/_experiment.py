@@ -1,0 +1,163 @@
+"""``segdmp pipeline`` and ``segdmp experiment generalization``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from segdmp.cli import CommandError
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    pipeline = subparsers.add_parser(
+        "pipeline",
+        help="teach, detect, segment, learn, generalize, execute and report (the paper's method)",
+    )
+    pipeline.add_argument("--task", default="usb", help="an insertion task (default: usb)")
+    pipeline.add_argument(
+        "--offset-mm",
+        nargs=2,
+        type=float,
+        default=(10.0, 0.0),
+        metavar=("DX", "DY"),
+        help="move the insertion target by DX, DY millimetres in the base frame",
+    )
+    pipeline.add_argument("--yaw-deg", type=float, default=0.0, help="turn the target about z")
+    pipeline.add_argument("--seed", type=int, default=0, help="the demonstrator's seed")
+    pipeline.add_argument(
+        "--detector",
+        default="cnn",
+        choices=("cnn", "threshold", "ground-truth"),
+        help="how the insertion is found (default: the shipped CNN)",
+    )
+    pipeline.add_argument("--weights", help="CNN weights (default: assets/cnn/insertion-v1.pt)")
+    pipeline.add_argument(
+        "--no-speed-factors", action="store_true", help="replay every phase at demo speed"
+    )
+    pipeline.add_argument(
+        "--no-force-control", action="store_true", help="no force P-controller (eqs. 13-14)"
+    )
+    pipeline.add_argument("--out", default="build/pipeline", help="report folder")
+    pipeline.add_argument("--no-render", action="store_true", help="skip the meshcat page")
+    pipeline.add_argument("--json", action="store_true", help="print the summary as JSON")
+    pipeline.set_defaults(func=run_pipeline_command)
+
+    experiment = subparsers.add_parser("experiment", help="the paper's experiments in the cell")
+    which = experiment.add_subparsers(dest="experiment", metavar="EXPERIMENT", required=True)
+    general = which.add_parser(
+        "generalization",
+        help="Experiment 2 / Fig. 7: regular vs segmented DMPs as the USB target moves",
+    )
+    general.add_argument("--task", default="usb")
+    general.add_argument("--seed", type=int, default=0)
+    general.add_argument(
+        "--offsets-mm",
+        type=float,
+        nargs="+",
+        default=None,
+        help="offsets along each axis (default: 0 +-5 +-10 +-15)",
+    )
+    general.add_argument("--axes", nargs="+", default=["x", "y"], choices=("x", "y"))
+    general.add_argument("--out", default="build/generalization", help="folder for JSON + plot")
+    general.add_argument("--json", action="store_true", help="print the records as JSON")
+    general.set_defaults(func=run_generalization_command)
+
+
+def _parse_task(task: str) -> None:
+    from segdmp import sim
+
+    if task not in sim.TASKS:
+        raise CommandError(f"--task {task!r} is not one of {', '.join(sim.TASKS)}")
+    if not sim.workpiece(task).insertion:
+        raise CommandError(f"--task {task!r} has no insertion; use an insertion workpiece")
+
+
+def run_pipeline_command(args: argparse.Namespace) -> int:
+    import numpy as np
+    from tqdm import tqdm
+
+    from segdmp.experiments import DEFAULT_SPEED_FACTORS, run_pipeline
+    from segdmp.segment import SegmentationError
+
+    _parse_task(args.task)
+    stages = ["teach", "detect", "segment", "learn", "execute", "report"]
+    with tqdm(total=len(stages), desc="pipeline", unit="stage", file=sys.stderr) as bar:
+
+        def progress(name: str) -> None:
+            if bar.n or name != "teach":
+                bar.update(1)
+            bar.set_postfix_str(name)
+
+        try:
+            result = run_pipeline(
+                task=args.task,
+                offset_m=(args.offset_mm[0] / 1000.0, args.offset_mm[1] / 1000.0, 0.0),
+                yaw_rad=float(np.radians(args.yaw_deg)),
+                seed=args.seed,
+                detector=args.detector,
+                weights=args.weights,
+                speed_factors=None if args.no_speed_factors else DEFAULT_SPEED_FACTORS,
+                force_control=not args.no_force_control,
+                out_dir=args.out,
+                render=not args.no_render,
+                progress=progress,
+            )
+        except SegmentationError as err:
+            raise CommandError(str(err)) from err
+        except FileNotFoundError as err:
+            raise CommandError(str(err)) from err
+        bar.update(bar.total - bar.n)
+    summary = result.summary()
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        verdict = "success" if summary["success"] else f"failure: {summary['failure']}"
+        print(f"{args.task}, target moved {summary['offset_mm'][:2]} mm: {verdict}")
+        for name, phase in summary["phases"].items():
+            print(f"  {name:<20} samples [{phase['start']}, {phase['stop']})")
+        print(f"  peak contact force {summary['peak_force_N']:.1f} N")
+        print(f"  report in {Path(args.out) / 'summary.json'}")
+    return 0
+
+
+def run_generalization_command(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from segdmp._atomic import atomic_write_text
+    from segdmp.experiments import DEFAULT_OFFSETS_MM, plot_generalization, run_generalization
+
+    _parse_task(args.task)
+    offsets = tuple(args.offsets_mm) if args.offsets_mm else DEFAULT_OFFSETS_MM
+    demo, records = run_generalization(
+        task=args.task,
+        seed=args.seed,
+        offsets_mm=offsets,
+        axes=tuple(args.axes),
+        progress=lambda runs: tqdm(runs, desc="replays", unit="run", file=sys.stderr),
+    )
+    out = Path(args.out)
+    rows = [r.to_dict() for r in records]
+    atomic_write_text(out / "generalization.json", json.dumps(rows, indent=2) + "\n")
+    plot_generalization(demo, records, out / "fig7.png")
+    if args.json:
+        print(json.dumps(rows, indent=2))
+    else:
+        print(
+            f"{'axis':<5}{'offset mm':>10}  {'method':<10} {'result':<14}"
+            f"{'path mm':>9}{'peak N':>9}"
+        )
+        for r in rows:
+            result = "success" if r["success"] else r["failure"]
+            error = (
+                "-"
+                if r["insertion_path_error_mm"] is None
+                else f"{r['insertion_path_error_mm']:.2f}"
+            )
+            print(
+                f"{r['axis']:<5}{r['offset_mm']:>10.0f}  {r['method']:<10} {result:<14}"
+                f"{error:>9}{r['peak_force_N']:>9.1f}"
+            )
+        print(f"wrote {out / 'generalization.json'} and {out / 'fig7.png'}")
+    return 0

@@ -1,0 +1,39 @@
+"""Experiments on the simulated cell: the segmented-DMP pipeline and the paper's Experiment 2.
+
+:func:`run_pipeline` is the paper's method end to end (teach, detect, segment, learn,
+generalize, execute, report); :func:`run_generalization` is its Experiment 2 / Fig. 7 (regular
+vs segmented DMPs as the insertion target moves). These import the simulator (pybullet).
+"""
+
+from segdmp.experiments._generalization import (
+    DEFAULT_OFFSETS_MM,
+    GeneralizationRecord,
+    execute_primitive,
+    plot_generalization,
+    run_generalization,
+)
+from segdmp.experiments._pipeline import DETECTORS, PipelineResult, make_detector, run_pipeline
+from segdmp.experiments._task_primitive import (
+    DEFAULT_SPEED_FACTORS,
+    TaskPrimitive,
+    insertion_path_error_m,
+    learn_regular,
+    learn_segmented,
+)
+
+__all__ = [
+    "DEFAULT_OFFSETS_MM",
+    "DEFAULT_SPEED_FACTORS",
+    "DETECTORS",
+    "GeneralizationRecord",
+    "PipelineResult",
+    "TaskPrimitive",
+    "execute_primitive",
+    "insertion_path_error_m",
+    "learn_regular",
+    "learn_segmented",
+    "make_detector",
+    "plot_generalization",
+    "run_generalization",
+    "run_pipeline",
+]

@@ -1,0 +1,244 @@
+"""The paper's Experiment 2 (Sec. V-C.2, Fig. 7): regular vs segmented DMPs on a moved target.
+
+A USB insertion is taught once. The insertion target (the socket rig) is then moved in 5 mm
+steps along x and along y of the robot base frame (0, +-5, +-10, +-15 mm), and both primitives
+are replayed: the segmented one with only its insertion segment moved (the insertion approach
+retargeted, see :mod:`segdmp.experiments._task_primitive`), the regular one with its goal moved
+by the same offset. Both run at the demonstrated speed and without force control, so the only
+difference is segmentation.
+
+For each run the record holds the outcome, the peak part-fixture contact force and the
+insertion path error: the largest distance from the executed TCP path during the insertion
+phase to the demonstrated insertion path translated to the new target
+(:func:`~segdmp.experiments.insertion_path_error_m`). The zero offset is run once per method
+and reported under both axes (the cell is deterministic, so a second run would repeat it).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from segdmp.data import Demonstration
+from segdmp.experiments._task_primitive import (
+    TaskPrimitive,
+    insertion_path_error_m,
+    learn_regular,
+    learn_segmented,
+)
+from segdmp.segment import segment_task
+
+__all__ = [
+    "GeneralizationRecord",
+    "DEFAULT_OFFSETS_MM",
+    "execute_primitive",
+    "run_generalization",
+    "plot_generalization",
+]
+
+DEFAULT_OFFSETS_MM = (-15.0, -10.0, -5.0, 0.0, 5.0, 10.0, 15.0)
+_AXES = {"x": np.array([1.0, 0.0, 0.0]), "y": np.array([0.0, 1.0, 0.0])}
+
+
+@dataclasses.dataclass(frozen=True)
+class GeneralizationRecord:
+    """One replay of Experiment 2 (JSON-friendly fields, SI units except where named)."""
+
+    axis: str
+    offset_mm: float
+    method: str
+    success: bool
+    failure: str | None
+    insertion_path_error_mm: float | None
+    peak_force_N: float
+    executed_path_m: np.ndarray = dataclasses.field(repr=False, compare=False)
+
+    def to_dict(self) -> dict:
+        return {
+            "axis": self.axis,
+            "offset_mm": round(self.offset_mm, 3),
+            "method": self.method,
+            "success": bool(self.success),
+            "failure": self.failure,
+            "insertion_path_error_mm": None
+            if self.insertion_path_error_mm is None
+            else round(self.insertion_path_error_mm, 3),
+            "peak_force_N": round(self.peak_force_N, 3),
+        }
+
+
+def execute_primitive(
+    primitive: TaskPrimitive,
+    task: str,
+    offset_m,
+    yaw_rad: float = 0.0,
+    speed_factors=None,
+    force_control=None,
+    seed: int = 0,
+):
+    """Generalize ``primitive`` to the moved target, run it in the cell, measure the insertion.
+
+    Returns
+    -------
+    outcome : segdmp.sim.ExecutionOutcome
+    insertion_path_error_m : float or None
+        None when the execution stopped before the insertion phase began.
+    executed_insertion_m : (K, 3) array
+        The executed TCP positions during the insertion phase.
+    """
+    from segdmp import sim
+
+    moved = primitive.generalized(offset_m, yaw_rad)
+    rollout = moved.rollout(speed_factors)
+    outcome = sim.execute(
+        (rollout.t, rollout.positions, rollout.quaternions),
+        moved.event_times(speed_factors),
+        task=task,
+        goal_offset_m=offset_m,
+        goal_yaw_rad=yaw_rad,
+        force_control=force_control,
+        seed=seed,
+    )
+    start_s, end_s = moved.phase_windows_s(speed_factors)["insertion"]
+    recording = outcome.recording
+    executed = np.zeros((0, 3))
+    if recording is not None:
+        mask = (recording.t_s >= start_s - 1e-9) & (recording.t_s <= end_s + 1e-9)
+        executed = np.array(recording.position_m[mask])
+    error = (
+        insertion_path_error_m(executed, primitive.demonstration_insertion_m, offset_m, yaw_rad)
+        if len(executed)
+        else None
+    )
+    return outcome, error, executed
+
+
+def run_generalization(
+    demo: Demonstration | None = None,
+    task: str = "usb",
+    seed: int = 0,
+    offsets_mm: Sequence[float] = DEFAULT_OFFSETS_MM,
+    axes: Sequence[str] = ("x", "y"),
+    methods: Sequence[str] = ("regular", "segmented"),
+    n_kernels: int = 50,
+    progress: Callable | None = None,
+) -> tuple[Demonstration, list[GeneralizationRecord]]:
+    """Teach once (or use ``demo``), then replay both methods at every offset.
+
+    Parameters
+    ----------
+    demo : Demonstration, optional
+        The taught insertion; default ``segdmp.sim.teach(task, seed=seed)``.
+    progress : callable, optional
+        Wraps the list of runs for a progress bar (e.g. ``tqdm``).
+
+    Returns
+    -------
+    demo, records
+    """
+    from segdmp import sim
+
+    for axis in axes:
+        if axis not in _AXES:
+            raise ValueError(f"axes: {axis!r} is not one of {sorted(_AXES)}")
+    if demo is None:
+        demo = sim.teach(task, seed=seed)
+    segmentation = segment_task(demo)
+    learners = {"segmented": learn_segmented, "regular": learn_regular}
+    unknown = set(methods) - set(learners)
+    if unknown:
+        raise ValueError(f"methods: unknown {sorted(unknown)}; use {sorted(learners)}")
+    primitives = {
+        m: learners[m](demo, segmentation, n_kernels * (5 if m == "regular" else 1))
+        for m in methods
+    }
+    runs = [(m, 0.0, None) for m in methods]
+    runs += [(m, o, a) for a in axes for o in offsets_mm if o != 0.0 for m in methods]
+    records: list[GeneralizationRecord] = []
+    iterator = progress(runs) if progress else runs
+    for method, offset_mm, axis in iterator:
+        offset = np.zeros(3) if axis is None else _AXES[axis] * offset_mm / 1000.0
+        outcome, error, executed = execute_primitive(primitives[method], task, offset, seed=seed)
+        for record_axis in [axis] if axis else [a for a in axes]:
+            records.append(
+                GeneralizationRecord(
+                    axis=record_axis,
+                    offset_mm=float(offset_mm),
+                    method=method,
+                    success=bool(outcome.success),
+                    failure=outcome.failure,
+                    insertion_path_error_mm=None if error is None else 1000.0 * error,
+                    peak_force_N=float(outcome.peak_force_N),
+                    executed_path_m=executed,
+                )
+            )
+    records.sort(key=lambda r: (r.axis, r.method, r.offset_mm))
+    return demo, records
+
+
+def plot_generalization(
+    demo: Demonstration, records: Sequence[GeneralizationRecord], path: str | Path | None = None
+):
+    """The Fig. 7 plot: executed insertion paths per method and axis, failures marked.
+
+    One panel per (method, axis): the TCP's horizontal coordinate along the axis against its
+    height, during the insertion phase, for every offset, shifted back by the offset so that a
+    perfect generalization lies on the demonstrated path (black). Returns the figure; writes
+    it atomically as PNG when ``path`` is given.
+    """
+    import io
+
+    import matplotlib.pyplot as plt
+
+    from segdmp._atomic import atomic_write_bytes
+
+    methods = sorted({r.method for r in records}, key=("regular", "segmented").index)
+    axes_names = sorted({r.axis for r in records})
+    fig, panels = plt.subplots(
+        len(axes_names),
+        len(methods),
+        figsize=(5 * len(methods), 3.6 * len(axes_names)),
+        squeeze=False,
+        sharey=True,
+    )
+    offsets = sorted({r.offset_mm for r in records})
+    colours = plt.cm.coolwarm(np.linspace(0, 1, len(offsets)))
+    segmentation = segment_task(demo)
+    start, stop = segmentation.phases["insertion"]
+    reference = demo.position_m[start : stop + 1]
+    for row, axis in enumerate(axes_names):
+        k = "xy".index(axis)
+        for col, method in enumerate(methods):
+            ax = panels[row][col]
+            ax.plot(
+                1000 * reference[:, k], 1000 * reference[:, 2], "k-", lw=2.5, label="demonstration"
+            )
+            for record in (r for r in records if r.axis == axis and r.method == method):
+                colour = colours[offsets.index(record.offset_mm)]
+                path_m = record.executed_path_m
+                if len(path_m) == 0:
+                    continue
+                shifted = 1000 * path_m[:, k] - record.offset_mm
+                style = "-" if record.success else "--"
+                ax.plot(
+                    shifted,
+                    1000 * path_m[:, 2],
+                    style,
+                    color=colour,
+                    lw=1.2,
+                    label=f"{record.offset_mm:+.0f} mm" + ("" if record.success else " (fail)"),
+                )
+            ax.set_title(f"{method} DMP, target moved along {axis}")
+            ax.set_xlabel(f"{axis} - offset [mm]")
+            ax.set_ylabel("z [mm]")
+            ax.grid(alpha=0.3)
+    panels[0][-1].legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    if path is not None:
+        buffer = io.BytesIO()
+        fig.savefig(buffer, format="png", dpi=110)
+        atomic_write_bytes(path, buffer.getvalue())
+    return fig

@@ -1,0 +1,219 @@
+"""A whole task as DMPs: the paper's segmented primitive and its "regular" counterpart.
+
+The segmented primitive (paper Sec. IV-B.3) is one :class:`~segdmp.dmp.CartesianDMP` per phase
+(initial approach, pickup, insertion approach, insertion, retraction), joined into one
+full-task primitive (eqs. 10-12). The regular primitive is a single CartesianDMP over the whole
+demonstration. Both carry the demonstration's gripper button presses, mapped onto the clock of
+whatever temporal scaling the rollout uses.
+
+Generalization to a new insertion pose (paper Sec. V-C.2, Experiment 2):
+
+- **segmented**: the insertion phase moves rigidly (translated by the offset, and rotated about
+  the hole's vertical axis when the goal turns); its start is the insertion approach's goal, so
+  the insertion approach is retargeted to the new approach point; the retraction starts from the
+  moved insertion end and keeps its own goal; the initial approach and the pickup are unchanged.
+- **regular**: the single primitive's goal moves by the same offset (rotation likewise).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+
+import numpy as np
+
+from segdmp import quaternion as quat
+from segdmp.data import Demonstration
+from segdmp.dmp import CartesianDMP, PoseTrajectory, join
+from segdmp.segment import PHASE_NAMES, TaskSegmentation, gripper_events
+
+__all__ = [
+    "TaskPrimitive",
+    "learn_segmented",
+    "learn_regular",
+    "DEFAULT_SPEED_FACTORS",
+    "insertion_path_error_m",
+]
+
+DEFAULT_SPEED_FACTORS: Mapping[str, float] = {
+    "initial_approach": 1.5,
+    "pickup": 1.0,
+    "insertion_approach": 1.5,
+    "insertion": 0.75,
+    "retraction": 1.5,
+}
+"""Per-phase speed factors of the paper's Sec. IV-B.3 (faster approach and retraction, slower
+insertion); 1.5 means 1.5 times as fast as demonstrated."""
+
+_INSERTION = PHASE_NAMES.index("insertion")
+
+
+@dataclasses.dataclass(frozen=True)
+class TaskPrimitive:
+    """A task primitive with its phase timing and gripper events.
+
+    Attributes
+    ----------
+    dmp : CartesianDMP
+        Five joined segments (segmented) or one (regular).
+    method : {"segmented", "regular"}
+    phase_names : tuple of str
+        The paper's five phases, in order (both methods keep them for timing and metrics).
+    phase_durations_s : (5,) array
+        Demonstrated duration of each phase.
+    gripper_events : tuple of (float, str)
+        Button presses ``(time_s, "close" | "open")`` on the demonstration's clock (from 0).
+    demonstration_insertion_m : (M, 3) array
+        The demonstrated TCP path of the insertion phase (for the path-error metric).
+    """
+
+    dmp: CartesianDMP
+    method: str
+    phase_names: tuple[str, ...]
+    phase_durations_s: np.ndarray
+    gripper_events: tuple[tuple[float, str], ...]
+    demonstration_insertion_m: np.ndarray
+
+    def taus(self, speed_factors: Mapping[str, float] | None = None) -> np.ndarray:
+        """Per-phase temporal scaling tau_j = 1 / speed_j (all ones without factors)."""
+        speed = dict.fromkeys(self.phase_names, 1.0)
+        if speed_factors:
+            unknown = set(speed_factors) - set(self.phase_names)
+            if unknown:
+                raise ValueError(f"speed_factors: unknown phases {sorted(unknown)}")
+            for name, value in speed_factors.items():
+                if not np.isfinite(value) or value <= 0:
+                    raise ValueError(f"speed_factors[{name!r}]: must be > 0, got {value}")
+                speed[name] = float(value)
+        return 1.0 / np.array([speed[name] for name in self.phase_names])
+
+    def phase_windows_s(self, speed_factors=None) -> dict[str, tuple[float, float]]:
+        """Start and end time of each phase on the execution clock."""
+        scaled = self.phase_durations_s * self.taus(speed_factors)
+        edges = np.concatenate([[0.0], np.cumsum(scaled)])
+        return {
+            name: (float(edges[j]), float(edges[j + 1])) for j, name in enumerate(self.phase_names)
+        }
+
+    def event_times(self, speed_factors=None) -> list[tuple[float, str]]:
+        """The gripper events mapped onto the execution clock of the scaled phases.
+
+        An event at demonstration time ``t`` in phase ``j`` (starting at ``S_j``) happens at
+        ``sum_{k<j} tau_k T_k + tau_j (t - S_j)``.
+        """
+        taus = self.taus(speed_factors)
+        starts = np.concatenate([[0.0], np.cumsum(self.phase_durations_s)])
+        scaled_starts = np.concatenate([[0.0], np.cumsum(self.phase_durations_s * taus)])
+        mapped = []
+        for time_s, kind in self.gripper_events:
+            j = int(np.clip(np.searchsorted(starts, time_s, side="right") - 1, 0, len(taus) - 1))
+            mapped.append((float(scaled_starts[j] + taus[j] * (time_s - starts[j])), kind))
+        return mapped
+
+    def rollout(self, speed_factors=None) -> PoseTrajectory:
+        """Integrate at 125 Hz; a regular primitive takes one tau (speed factors must agree)."""
+        taus = self.taus(speed_factors)
+        if self.dmp.n_segments == 1:
+            if not np.allclose(taus, taus[0]):
+                raise ValueError("a regular primitive has one timing: give one speed for all")
+            tau = float(taus[0])
+        else:
+            tau = taus
+        duration = float(np.sum(self.phase_durations_s * taus))
+        t = np.arange(int(np.floor(duration * 125.0 + 1e-9)) + 1) / 125.0
+        return self.dmp.rollout(t_s=t, tau=tau)
+
+    def generalized(self, offset_m, yaw_rad: float = 0.0) -> TaskPrimitive:
+        """The primitive for an insertion target moved by ``offset_m`` and turned by ``yaw_rad``.
+
+        See the module docstring for what moves. The rotation is about the vertical through the
+        demonstrated insertion end (on the hole axis), shifted by the offset.
+        """
+        offset = np.asarray(offset_m, dtype=float).reshape(3)
+        turn = quat.from_axis_angle(np.array([0.0, 0.0, 1.0]), float(yaw_rad))
+        if self.method == "segmented":
+            dmp = self.dmp.translated(offset, segment=_INSERTION)
+            if yaw_rad:
+                centre = self.dmp.goals[_INSERTION, :3] + offset
+                dmp = dmp.rotated(turn, segment=_INSERTION, centre_m=centre)
+        else:
+            goal = self.dmp.goal.copy()
+            goal[:3] = goal[:3] + offset
+            goal[3:] = quat.multiply(turn, goal[3:])
+            dmp = self.dmp.with_goal(goal)
+        return dataclasses.replace(self, dmp=dmp)
+
+
+def _pieces_fit(pieces: Mapping[str, Demonstration], n_kernels: int) -> list[CartesianDMP]:
+    primitives = []
+    for name in PHASE_NAMES:
+        piece = pieces[name]
+        primitives.append(
+            CartesianDMP.fit(
+                piece.t_s - piece.t_s[0], piece.position_m, piece.quaternion_wxyz, n_kernels
+            )
+        )
+    return primitives
+
+
+def _common(demo: Demonstration, segmentation: TaskSegmentation):
+    t0 = demo.t_s[0]
+    bounds = [segmentation.phases[name] for name in PHASE_NAMES]
+    edges = [demo.t_s[start] for start, _ in bounds] + [demo.t_s[-1]]
+    durations = np.diff(np.asarray(edges, dtype=float))
+    events = tuple(
+        (float(e.t_s - t0), "close" if e.command == 1 else "open") for e in gripper_events(demo)
+    )
+    start, stop = segmentation.phases["insertion"]
+    path = np.array(demo.position_m[start : stop + 1])
+    return durations, events, path
+
+
+def learn_segmented(
+    demo: Demonstration, segmentation: TaskSegmentation, n_kernels: int = 50
+) -> TaskPrimitive:
+    """One CartesianDMP per phase (``n_kernels`` each), joined into the full-task primitive."""
+    pieces = segmentation.split(demo)
+    joined = join(_pieces_fit(pieces, n_kernels))
+    durations, events, path = _common(demo, segmentation)
+    return TaskPrimitive(joined, "segmented", PHASE_NAMES, durations, events, path)
+
+
+def learn_regular(
+    demo: Demonstration, segmentation: TaskSegmentation, n_kernels: int = 250
+) -> TaskPrimitive:
+    """One CartesianDMP over the whole task.
+
+    The default ``n_kernels`` equals the segmented primitive's total (5 phases x 50), so the
+    comparison is about segmentation, not capacity. ``segmentation`` only supplies the phase
+    timing used for event mapping and metrics; the primitive itself is not segmented.
+    """
+    dmp = CartesianDMP.fit(demo.t_s - demo.t_s[0], demo.position_m, demo.quaternion_wxyz, n_kernels)
+    durations, events, path = _common(demo, segmentation)
+    return TaskPrimitive(dmp, "regular", PHASE_NAMES, durations, events, path)
+
+
+def insertion_path_error_m(
+    executed_m: np.ndarray, demonstrated_m: np.ndarray, offset_m, yaw_rad: float = 0.0
+) -> float:
+    """Largest distance from the executed insertion path to the demonstrated one, moved.
+
+    The demonstrated path is translated by ``offset_m`` (and turned by ``yaw_rad`` about the
+    vertical through its last point); the error is the one-sided Hausdorff distance
+    ``max_i min_j d(e_i, segment_j)`` from each executed point to the demonstrated polyline.
+    """
+    executed = np.asarray(executed_m, dtype=float).reshape(-1, 3)
+    demo_path = np.asarray(demonstrated_m, dtype=float).reshape(-1, 3)
+    if len(executed) == 0 or len(demo_path) < 2:
+        raise ValueError("insertion_path_error_m: needs executed points and a demonstrated path")
+    centre = demo_path[-1]
+    rotation = quat.to_matrix(quat.from_axis_angle(np.array([0.0, 0.0, 1.0]), float(yaw_rad)))
+    moved = centre + (demo_path - centre) @ rotation.T + np.asarray(offset_m, dtype=float)
+    a, b = moved[:-1], moved[1:]
+    ab = b - a
+    length2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-30)
+    # Closest point on every segment for every executed point: (E, S) parameters in [0, 1].
+    u = np.clip(np.einsum("eij,ij->ei", executed[:, None, :] - a[None], ab) / length2, 0.0, 1.0)
+    closest = a[None] + u[..., None] * ab[None]
+    distance = np.linalg.norm(executed[:, None, :] - closest, axis=2).min(axis=1)
+    return float(distance.max())

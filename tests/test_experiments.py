@@ -1,0 +1,124 @@
+"""The task primitives of the paper's method: learning, generalization, timing, the path metric.
+
+The pure parts run on a synthetic demonstration; the cell is exercised in
+``tests/test_experiments_sim.py``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from test_segment_task import insertion_demo
+
+from segdmp.experiments import insertion_path_error_m, learn_regular, learn_segmented
+from segdmp.segment import PHASE_NAMES, segment_task
+
+
+@pytest.fixture(scope="module")
+def demo():
+    return insertion_demo()
+
+
+@pytest.fixture(scope="module")
+def segmented(demo):
+    return learn_segmented(demo, segment_task(demo))
+
+
+@pytest.fixture(scope="module")
+def regular(demo):
+    return learn_regular(demo, segment_task(demo))
+
+
+def _window(primitive, rollout, name, speed=None):
+    start, end = primitive.phase_windows_s(speed)[name]
+    return (rollout.t >= start - 1e-9) & (rollout.t <= end + 1e-9)
+
+
+def test_segmented_primitive_reproduces_the_demonstration(demo, segmented):
+    rollout = segmented.rollout()
+    n = min(len(rollout.t), demo.n_samples)
+    error = np.linalg.norm(rollout.positions[:n] - demo.position_m[:n], axis=1)
+    assert error.max() < 1e-3
+    assert segmented.dmp.n_segments == 5 and segmented.phase_names == PHASE_NAMES
+
+
+@settings(deadline=None, max_examples=15)
+@given(offset=st.tuples(*[st.floats(-0.03, 0.03, allow_nan=False)] * 2).map(lambda v: (*v, 0.0)))
+def test_a_moved_insertion_is_translated_exactly(segmented, offset):
+    base = segmented.rollout()
+    moved = segmented.generalized(offset).rollout()
+    inside = _window(segmented, base, "insertion")
+    # The insertion segment's own samples move rigidly; its first sample is the junction.
+    shift = moved.positions[inside] - base.positions[inside]
+    np.testing.assert_allclose(shift, np.broadcast_to(offset, shift.shape), atol=1e-9)
+    # The phases before the insertion approach are untouched, bit for bit.
+    before = _window(segmented, base, "pickup") | _window(segmented, base, "initial_approach")
+    np.testing.assert_array_equal(moved.positions[before], base.positions[before])
+
+
+def test_a_moved_regular_goal_distorts_the_insertion(regular, segmented):
+    offset = np.array([0.01, 0.0, 0.0])
+    base = regular.rollout()
+    moved = regular.generalized(offset).rollout()
+    inside = _window(regular, base, "insertion")
+    shift = moved.positions[inside, 0] - base.positions[inside, 0]
+    # The ramped goal moves the insertion only partly: the paper's failure mechanism.
+    assert shift.min() < 0.9 * offset[0]
+    np.testing.assert_allclose(moved.positions[-1], base.positions[-1] + offset, atol=1e-3)
+
+
+def test_rotating_the_insertion_about_the_hole_keeps_its_shape(segmented):
+    yaw = np.radians(10.0)
+    base = segmented.rollout()
+    moved = segmented.generalized((0.0, 0.0, 0.0), yaw).rollout()
+    inside = _window(segmented, base, "insertion")
+    hole = segmented.dmp.goals[3, :3]
+    c, s = np.cos(yaw), np.sin(yaw)
+    rotation = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    expected = hole + (base.positions[inside] - hole) @ rotation.T
+    np.testing.assert_allclose(moved.positions[inside], expected, atol=1e-6)
+
+
+def test_event_times_follow_the_speed_factors(segmented):
+    assert segmented.event_times() == list(segmented.gripper_events)
+    speed = {"initial_approach": 2.0, "insertion": 0.5}
+    windows = segmented.phase_windows_s(speed)
+    durations = segmented.phase_durations_s
+    assert windows["initial_approach"] == (0.0, pytest.approx(durations[0] / 2))
+    assert windows["insertion"][1] - windows["insertion"][0] == pytest.approx(2 * durations[3])
+    (close_demo, _), (open_demo, _) = segmented.gripper_events
+    (close_run, kind_close), (open_run, kind_open) = segmented.event_times(speed)
+    assert (kind_close, kind_open) == ("close", "open")
+    # The close happens at the start of the pickup phase, which now begins after half the
+    # initial approach's demonstrated time.
+    pickup_start_demo = durations[0]
+    assert close_run == pytest.approx(windows["pickup"][0] + (close_demo - pickup_start_demo))
+    assert open_run > windows["insertion"][0]
+    with pytest.raises(ValueError, match="unknown phases"):
+        segmented.taus({"lunch": 2.0})
+    with pytest.raises(ValueError, match="must be > 0"):
+        segmented.taus({"pickup": 0.0})
+
+
+def test_regular_primitive_has_one_timing(regular):
+    with pytest.raises(ValueError, match="one speed for all"):
+        regular.rollout({"insertion": 0.5})
+    assert len(regular.rollout({name: 2.0 for name in PHASE_NAMES}).t) < len(regular.rollout().t)
+
+
+def test_insertion_path_error():
+    path = np.column_stack([np.zeros(50), np.zeros(50), np.linspace(0.05, 0.0, 50)])
+    assert insertion_path_error_m(path, path, (0, 0, 0)) == pytest.approx(0.0, abs=1e-15)
+    offset = np.array([0.01, -0.02, 0.0])
+    assert insertion_path_error_m(path + offset, path, offset) == pytest.approx(0.0, abs=1e-12)
+    # 1 mm beside the moved path, every point: the error is 1 mm.
+    assert insertion_path_error_m(path + offset + [0.001, 0, 0], path, offset) == pytest.approx(
+        0.001
+    )
+    # Executed points between demonstrated samples are measured to the polyline, not the points.
+    coarse = path[::7]  # keeps both ends (indices 0, 7, ..., 49)
+    assert insertion_path_error_m(path, coarse, (0, 0, 0)) < 1e-12
+    with pytest.raises(ValueError, match="needs executed points"):
+        insertion_path_error_m(np.zeros((0, 3)), path, (0, 0, 0))

@@ -1,0 +1,108 @@
+"""The paper's method in the cell: the pipeline command and a reduced Experiment 2."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from segdmp.experiments import run_generalization
+
+
+@pytest.fixture(scope="module")
+def generalization():
+    return run_generalization(task="usb", seed=0, offsets_mm=(0.0, 10.0), axes=("x",))
+
+
+def test_generalization_records(generalization):
+    _, records = generalization
+    rows = [r.to_dict() for r in records]
+    assert {(r["method"], r["offset_mm"]) for r in rows} == {
+        ("regular", 0.0),
+        ("regular", 10.0),
+        ("segmented", 0.0),
+        ("segmented", 10.0),
+    }
+    assert set(rows[0]) >= {
+        "axis",
+        "offset_mm",
+        "method",
+        "success",
+        "insertion_path_error_mm",
+        "peak_force_N",
+    }
+    json.dumps(rows)  # JSON-friendly
+
+
+def test_segmented_keeps_the_insertion_where_regular_does_not(generalization):
+    _, records = generalization
+    by = {(r.method, r.offset_mm): r for r in records}
+    for offset in (0.0, 10.0):
+        assert by[("segmented", offset)].success
+        assert by[("segmented", offset)].insertion_path_error_mm < 1.0
+    # Moving a regular DMP's goal drags the whole insertion path along only partly.
+    assert (
+        by[("regular", 10.0)].insertion_path_error_mm
+        > 3 * by[("segmented", 10.0)].insertion_path_error_mm
+    )
+
+
+@pytest.mark.slow
+def test_pipeline_command_prints_a_summary(tmp_path):
+    out = tmp_path / "pipeline"
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "segdmp",
+            "pipeline",
+            "--task",
+            "usb",
+            "--offset-mm",
+            "10",
+            "0",
+            "--detector",
+            "ground-truth",
+            "--out",
+            str(out),
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert result.returncode == 0, result.stderr[-2000:]
+    summary = json.loads(result.stdout)
+    assert summary["success"] is True and summary["failure"] is None
+    assert list(summary["phases"]) == [
+        "initial_approach",
+        "pickup",
+        "insertion_approach",
+        "insertion",
+        "retraction",
+    ]
+    assert summary["peak_force_N"] > 0
+    for name in ("summary.json", "phases.png", "paths.png", "execution.html"):
+        assert (out / name).is_file(), name
+    assert json.loads((out / "summary.json").read_text())["phases"] == summary["phases"]
+
+
+def test_pipeline_refuses_a_task_without_insertion(tmp_path):
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "segdmp",
+            "pipeline",
+            "--task",
+            "pick-place",
+            "--out",
+            str(tmp_path),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 2 and "has no insertion" in result.stderr

@@ -10,8 +10,8 @@ Conventions the build checks (:func:`check_conventions`):
 - the file name is ``NN_name.ipynb`` (two digits, lower-case words joined by ``_``);
 - an exercise cell defines a function (the solution region is indented inside it), so the student
   version defines a stub instead of failing at import time;
-- the code cell right after an exercise cell is its check cell and calls a ``check_`` function
-  from :mod:`segdmp.checks`, which reports a stub as "NOT DONE" instead of raising.
+- the code cell right after an exercise cell is its check cell and calls a ``check_...(...)``
+  function from :mod:`segdmp.checks`, which reports a stub as "NOT DONE" instead of raising.
 """
 
 from __future__ import annotations
@@ -40,6 +40,7 @@ __all__ = [
 BEGIN_SOLUTION = "### BEGIN SOLUTION"
 END_SOLUTION = "### END SOLUTION"
 _NAME = re.compile(r"^\d\d_[a-z0-9]+(_[a-z0-9]+)*\.ipynb$")
+_CHECK_CALL = re.compile(r"\bcheck_\w+\(")
 _PREPROCESSORS = (
     "nbgrader.preprocessors.ClearSolutions",
     "nbgrader.preprocessors.ClearHiddenTests",
@@ -189,7 +190,7 @@ def check_conventions(solution_path: str | Path) -> nbformat.NotebookNode:
         if exercise.check_index is None:
             raise CourseError(f"{where}: an exercise must be followed by a check cell")
         check = notebook.cells[exercise.check_index].source
-        if "check_" not in check or "checks" not in check:
+        if not _CHECK_CALL.search(check):
             raise CourseError(
                 f"{solution_path}: cell {exercise.check_index} must call a segdmp.checks "
                 f"checker (check_...) for the exercise in cell {exercise.index}"

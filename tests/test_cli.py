@@ -43,7 +43,18 @@ def test_doctor_fails_clearly_when_the_kit_files_are_missing(tmp_path):
     env = dict(os.environ, SEGDMP_HOME=str(tmp_path))
     result = run("doctor", env=env)
     assert result.returncode == 1
-    assert "the kit's datasets folder" in result.stderr and "is missing" in result.stderr
+    assert "datasets folder:" in result.stderr and "is missing" in result.stderr
+
+
+def test_check_environment_reports_findings_as_data(tmp_path, monkeypatch):
+    from segdmp.doctor import check_environment
+
+    findings = {f.name: f for f in check_environment()}
+    assert findings["numpy"].ok and findings["numpy"].required
+    assert findings["pybullet headless"].ok
+    monkeypatch.setenv("SEGDMP_HOME", str(tmp_path))
+    missing = {f.name: f for f in check_environment()}
+    assert not missing["assets folder"].ok and "is missing" in missing["assets folder"].detail
 
 
 def test_no_command_prints_help():

@@ -18,7 +18,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from segdmp.cli import main as cli_main
-from segdmp.cli._doctor import find_chromium
+from segdmp.doctor import find_chromium
 from segdmp.data import Demonstration
 from segdmp.viz import (
     MAX_PAGE_BYTES,

@@ -19,7 +19,13 @@ __all__ = ["main", "build_parser"]
 # One module per command group; each adds its sub-commands to the parser.
 _COMMAND_MODULES = (
     "segdmp.cli._doctor",
+    "segdmp.cli._sim",
     "segdmp.cli._course",
+    "segdmp.cli._compare",
+    "segdmp.cli._render",
+    "segdmp.cli._dataset",
+    "segdmp.cli._cnn",
+    "segdmp.cli._experiment",
 )
 
 

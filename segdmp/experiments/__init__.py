@@ -12,7 +12,13 @@ from segdmp.experiments._generalization import (
     plot_generalization,
     run_generalization,
 )
-from segdmp.experiments._pipeline import DETECTORS, PipelineResult, make_detector, run_pipeline
+from segdmp.experiments._pipeline import (
+    DETECTORS,
+    PipelineResult,
+    make_detector,
+    plot_phases,
+    run_pipeline,
+)
 from segdmp.experiments._task_primitive import (
     DEFAULT_SPEED_FACTORS,
     TaskPrimitive,
@@ -34,6 +40,7 @@ __all__ = [
     "learn_segmented",
     "make_detector",
     "plot_generalization",
+    "plot_phases",
     "run_generalization",
     "run_pipeline",
 ]

@@ -23,7 +23,7 @@ from segdmp.experiments._generalization import execute_primitive
 from segdmp.experiments._task_primitive import DEFAULT_SPEED_FACTORS, learn_segmented
 from segdmp.segment import PHASE_NAMES, TaskSegmentation, ground_truth_detector, segment_task
 
-__all__ = ["PipelineResult", "DETECTORS", "make_detector", "run_pipeline"]
+__all__ = ["PipelineResult", "DETECTORS", "make_detector", "plot_phases", "run_pipeline"]
 
 DETECTORS = ("cnn", "threshold", "ground-truth")
 

@@ -5,6 +5,7 @@ channel, gripper-event segmentation for recordings that have one, and the paper'
 phases (:func:`segment_task`) from gripper events plus a detected insertion.
 """
 
+from segdmp.segment._contact import contact_force_N, contact_onset
 from segdmp.segment._gripper import GripperEvent, gripper_events, segment_at_gripper_events
 from segdmp.segment._pauses import (
     Pause,
@@ -36,6 +37,8 @@ __all__ = [
     "GripperEvent",
     "gripper_events",
     "segment_at_gripper_events",
+    "contact_onset",
+    "contact_force_N",
     "PHASE_NAMES",
     "SegmentationError",
     "TaskSegmentation",

@@ -2,8 +2,9 @@
 
 ``write_scene_page(demo, "demo.html")`` writes a self-contained animated page of a
 demonstration (arm, gripper, workpieces, TCP path) that plays without network;
-``show_page("demo.html")`` shows it in a notebook through an iframe. The forward kinematics
-here is for drawing only (the simulator has its own).
+``show_page("demo.html")`` shows it in a notebook through an iframe; ``plot_signals(demo)``
+draws the nine signals the paper's CNN reads, with phases shaded and gripper events marked.
+The forward kinematics here is for drawing only (the simulator has its own).
 """
 
 from segdmp.viz._assets import (
@@ -30,6 +31,7 @@ from segdmp.viz._page import (
     write_scene_page,
 )
 from segdmp.viz._plot import plot_path_3d
+from segdmp.viz._signals import plot_signals
 from segdmp.viz._urdf import UrdfError, UrdfJoint, UrdfModel, UrdfVisual, read_urdf
 
 __all__ = [
@@ -40,6 +42,7 @@ __all__ = [
     "MAX_PAGE_BYTES",
     "PHASE_COLOURS",
     "plot_path_3d",
+    "plot_signals",
     "read_urdf",
     "UrdfModel",
     "UrdfJoint",

@@ -18,8 +18,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from segdmp.cli import main as cli_main
-from segdmp.doctor import find_chromium
 from segdmp.data import Demonstration
+from segdmp.doctor import find_chromium
 from segdmp.viz import (
     MAX_PAGE_BYTES,
     SceneObject,

@@ -160,9 +160,17 @@ class SegmentedPrimitive:
             raise ValueError(f"segment: give one index or consecutive indices, got {segment!r}")
         return indices[0], indices[-1]
 
+    def _end_positions(self) -> np.ndarray:
+        """Start and goal positions ``(m + 1, D)`` (segment moves applied)."""
+        raise NotImplementedError(f"{type(self).__name__} has no segment moves")
+
     def _with_move(self, segment, offset, rotation_vector, centre):
         first, last = self._block(segment)
-        move = SegmentMove(first, last, offset, rotation_vector, centre)
+        # The junctions as they are now (after earlier moves): the pivots of the blends.
+        ends = self._end_positions()
+        move = SegmentMove(
+            first, last, offset, rotation_vector, centre, ends[first].copy(), ends[last + 1].copy()
+        )
         return dataclasses.replace(self, moves=self.moves + (move,))
 
     def _moved(self, phase, rate, y, v, q=None, w=None, dims=slice(None)):

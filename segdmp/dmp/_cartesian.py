@@ -113,6 +113,9 @@ class CartesianDMP(SegmentedPrimitive):
         y, _, q, _ = self._moved(phase, np.ones_like(phase), y, zeros, q, zeros[:, :3], _POS)
         return np.hstack([y[:, _POS], q])
 
+    def _end_positions(self) -> np.ndarray:
+        return np.vstack([self.start[None, :3], self.goals[:, :3]])
+
     @property
     def goal(self) -> np.ndarray:
         """Final goal pose (7,)."""
@@ -193,7 +196,7 @@ class CartesianDMP(SegmentedPrimitive):
         """
         offset = check.vector(offset_m, 3, "offset_m")
         if segment is None:
-            moves = tuple(dataclasses.replace(mv, centre=mv.centre + offset) for mv in self.moves)
+            moves = tuple(mv.translated(offset) for mv in self.moves)
             system = self._translate_linear(offset, _POS)
             return dataclasses.replace(self, system=system, moves=moves)
         return self._with_move(segment, offset, np.zeros(3), np.zeros(3))
@@ -207,8 +210,12 @@ class CartesianDMP(SegmentedPrimitive):
 
         Segment ``j``: its poses turn exactly about the point ``centre_m`` (default the
         segment's start position) -- e.g. an insertion following a rotated hole, with
-        ``centre_m`` on the hole's axis -- and its neighbours blend the rotation in and out
-        with minimum jerk (:mod:`segdmp.dmp._moves`).
+        ``centre_m`` on the hole's axis -- and its neighbours blend in and out with minimum
+        jerk: over their whole length they carry the junction's displacement and the
+        orientation change, and they turn their path's heading about the junction only in
+        the last (first) 0.2 s before (after) it, so a neighbour strays from the original by
+        about the junction's displacement, not by the rotation of far-away points
+        (:mod:`segdmp.dmp._moves`).
         """
         q_r = check.unit_quaternions(rotation_wxyz, "rotation_wxyz")
         matrix = quat.to_matrix(q_r)
@@ -226,15 +233,7 @@ class CartesianDMP(SegmentedPrimitive):
         goals[:, _ROT] = goals[:, _ROT] @ matrix.T
         weights = self._rotate_weights(matrix, _POS)
         weights[:, _ROT] = weights[:, _ROT] @ matrix.T
-        moves = tuple(
-            dataclasses.replace(
-                mv,
-                centre=c + matrix @ (mv.centre - c),
-                offset=matrix @ mv.offset,
-                rotation_vector=matrix @ mv.rotation_vector,
-            )
-            for mv in self.moves
-        )
+        moves = tuple(mv.rotated(matrix, c) for mv in self.moves)
         system = self.system.replace(start=start, goals=goals, weights=weights)
         return dataclasses.replace(
             self, system=system, start_wxyz=quat.multiply(q_r, self.start_wxyz), moves=moves

@@ -117,6 +117,9 @@ class DMP(SegmentedPrimitive):
             goals, _, _, _ = self._moved(phase, np.ones_like(phase), goals, np.zeros_like(goals))
         return goals
 
+    def _end_positions(self) -> np.ndarray:
+        return np.vstack([self.start, self.goals])
+
     # -- rollout --------------------------------------------------------------------------
     def rollout(self, t_s=None, start=None, goal=None, tau=1.0, start_velocity=None):
         """Integrate the primitive.
@@ -186,7 +189,7 @@ class DMP(SegmentedPrimitive):
         """
         offset = check.vector(offset, self.n_dims, "offset")
         if segment is None:
-            moves = tuple(dataclasses.replace(mv, centre=mv.centre + offset) for mv in self.moves)
+            moves = tuple(mv.translated(offset) for mv in self.moves)
             return dataclasses.replace(
                 self._with_system(self._translate_linear(offset, slice(None))), moves=moves
             )
@@ -198,7 +201,8 @@ class DMP(SegmentedPrimitive):
         Whole primitive (``centre`` default the origin): the start, goals and the forcing
         weights (vectors in the same frame) are rotated, so the rollout of the rotated
         primitive is the rotated rollout. Segment ``j``: its samples are rotated exactly about
-        ``centre`` (default the segment's start), its neighbours blend, as :meth:`translated`.
+        ``centre`` (default the segment's start), its neighbours blend, as :meth:`translated`
+        (turning their heading about the junction only near it; see :mod:`segdmp.dmp._moves`).
         """
         if self.n_dims != 3:
             raise ValueError(f"rotated: needs a 3-D primitive, this one has {self.n_dims} dims")
@@ -213,14 +217,6 @@ class DMP(SegmentedPrimitive):
         start = c + matrix @ (self.system.start - c)
         goals = c + (self.system.goals - c) @ matrix.T
         weights = self._rotate_weights(matrix, slice(None))
-        moves = tuple(
-            dataclasses.replace(
-                mv,
-                centre=c + matrix @ (mv.centre - c),
-                offset=matrix @ mv.offset,
-                rotation_vector=matrix @ mv.rotation_vector,
-            )
-            for mv in self.moves
-        )
+        moves = tuple(mv.rotated(matrix, c) for mv in self.moves)
         system = self.system.replace(start=start, goals=goals, weights=weights)
         return dataclasses.replace(self._with_system(system), moves=moves)

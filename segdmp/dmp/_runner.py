@@ -10,6 +10,7 @@ from segdmp import quaternion as quat
 from segdmp.dmp import _system
 from segdmp.dmp import _validate as check
 from segdmp.dmp._canonical import SegmentClock
+from segdmp.dmp._moves import position_turns
 
 __all__ = ["Runner", "Setpoint"]
 
@@ -127,10 +128,8 @@ class Runner:
         y, v = self.y[None, :], self.v[None, :]
         if not self._primitive.moves:
             return self.y[self._coupled].copy(), self.v[self._coupled].copy(), None
-        identity = quat.IDENTITY[None, :].copy()
-        y, v, turn, _ = self._primitive._moved(
-            phase, rate, y, v, identity, np.zeros((1, 3)), self._coupled
-        )
+        y, v, _, _ = self._primitive._moved(phase, rate, y, v, dims=self._coupled)
+        turn = position_turns(self._primitive.moves, phase, self._system.durations_s)
         return y[0, self._coupled], v[0, self._coupled], turn[0]
 
     def setpoint(self, force_N=None, torque_Nm=None) -> Setpoint:

@@ -1,0 +1,11 @@
+<robot name="put-down_part">
+  <link name="put-down_part">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0.03"/>
+      <inertia ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="1e-6"/>
+    </inertial>
+    <visual><origin xyz="0 0 0.03" rpy="0 0 0"/><geometry><box size="0.02 0.02 0.06"/></geometry><material name="c"><color rgba="0.76 0.6 0.42 1"/></material></visual>
+    <collision><origin xyz="0 0 0.03" rpy="0 0 0"/><geometry><box size="0.02 0.02 0.06"/></geometry></collision>
+  </link>
+</robot>

@@ -1,0 +1,435 @@
+"""The UR5 with a Robotiq FT 300 wrist sensor and a 2F-85-sized box gripper, as one URDF.
+
+The arm comes from ``example-robot-data`` (its ``ur5_robot.urdf`` and meshes); the package is
+found through its installed metadata, never a fixed path. Two corrections are applied:
+
+- The shipped wrist links carry inertias of ~0.11-0.22 kg m^2, far too large for 1.2 kg links
+  about 6 cm in radius (a known slip of the classic ``ur_description``). They are replaced by
+  solid-cylinder values (r = 0.06 m, h = 0.12 m for wrists 1 and 2; r = 0.045 m, h = 0.03 m
+  for wrist 3), the model newer ``ur_description`` releases use.
+- Each wrist link gets 0.02 kg m^2 more inertia: the reflected rotor inertia of the wrist drives,
+  which pybullet (no armature) can only carry as link inertia (added on all three axes so the
+  tensor stays physical).
+- The massless frames (``ee_link``, ``tool0``, ``base``) get 1 g, because pybullet would give a
+  link without mass 1 kg or treat it as static.
+
+Below the flange (``tool0``) the tool chain is added (all values from the Robotiq data sheets):
+
+================ ============================================== =========
+link             geometry                                        mass, kg
+================ ============================================== =========
+``ft300``        cylinder 75 mm x 37.5 mm (FT 300)               0.300
+``gripper_base`` box 85 x 65 x 100 mm (2F-85 body)               0.825
+``finger_left``  pad box 10 x 22 x 38 mm, prismatic 0-42.5 mm    0.050
+``finger_right`` same, mirrored                                  0.050
+``tcp``          frame between the pads, 162.5 mm below tool0    0.001
+================ ============================================== =========
+
+The F/T sensor is the fixed joint ``ft_sensor_joint`` between ``ft300`` and ``gripper_base``;
+everything below it (0.926 kg) is the "tool" whose weight the sensor reads at rest.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import importlib.metadata
+import math
+import tempfile
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from segdmp._atomic import atomic_write_text
+from segdmp.sim import _quat
+
+ARM_JOINTS = (
+    "shoulder_pan_joint",
+    "shoulder_lift_joint",
+    "elbow_joint",
+    "wrist_1_joint",
+    "wrist_2_joint",
+    "wrist_3_joint",
+)
+FINGER_JOINTS = ("finger_left_joint", "finger_right_joint")
+FT_JOINT = "ft_sensor_joint"
+TCP_LINK = "tcp"
+PAD_LINKS = ("finger_left", "finger_right")
+
+FT300_MASS_KG = 0.300
+FT300_THICKNESS_M = 0.0375
+GRIPPER_BODY_MASS_KG = 0.825
+FINGER_MASS_KG = 0.050
+TCP_FRAME_MASS_KG = 0.001
+GRIPPER_BODY_SIZE_M = (0.085, 0.065, 0.100)
+PAD_SIZE_M = (0.010, 0.022, 0.038)
+GRIPPER_STROKE_M = 0.085
+"""2F-85 full opening between the pads."""
+TCP_IN_GRIPPER_M = 0.125
+"""TCP below the gripper's coupling face (between the pads, 6 mm above their tips)."""
+TOOL_MASS_KG = GRIPPER_BODY_MASS_KG + 2 * FINGER_MASS_KG + TCP_FRAME_MASS_KG
+TOOL_COM_IN_SENSOR_M = np.array(
+    [
+        0.0,
+        0.0,
+        (
+            GRIPPER_BODY_MASS_KG * 0.5 * GRIPPER_BODY_SIZE_M[2]
+            + 2 * FINGER_MASS_KG * (GRIPPER_BODY_SIZE_M[2] + 0.5 * PAD_SIZE_M[2])
+            + TCP_FRAME_MASS_KG * TCP_IN_GRIPPER_M
+        )
+        / TOOL_MASS_KG,
+    ]
+)
+"""Centre of mass of the tool below the sensor, in the sensor frame (the tool0 axes), m."""
+TCP_IN_SENSOR_M = np.array([0.0, 0.0, TCP_IN_GRIPPER_M])
+TCP_IN_FLANGE_M = np.array([0.0, 0.0, FT300_THICKNESS_M + TCP_IN_GRIPPER_M])
+
+_WRIST_CYLINDERS = {  # link: (radius_m, height_m) of the solid cylinder the inertia is taken from
+    "wrist_1_link": (0.06, 0.12),
+    "wrist_2_link": (0.06, 0.12),
+    "wrist_3_link": (0.045, 0.03),
+}
+
+
+WRIST_ARMATURE_KG_M2 = 0.02
+"""Rotor inertia seen through the wrist gearboxes (pybullet has no armature: it is added to the
+link inertia about the joint axis). It is what keeps a torque-mode wrist stable at 500 Hz."""
+
+
+def example_robot_data_dir() -> Path:
+    """The ``share/example-robot-data`` folder of the installed ``example-robot-data`` wheel."""
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError as err:
+        raise RuntimeError(
+            "the UR5 model comes from the 'example-robot-data' package, which is not installed "
+            "(pip install example-robot-data)"
+        ) from err
+    for file in dist.files or ():
+        parts = Path(str(file)).parts
+        if "example-robot-data" in parts and parts[-1] == "ur5_robot.urdf":
+            urdf = Path(str(dist.locate_file(file)))
+            return urdf.parents[3]
+    raise RuntimeError("example-robot-data is installed but ships no ur5_robot.urdf")
+
+
+def _box_inertia(mass: float, size) -> dict[str, float]:
+    x, y, z = size
+    return {
+        "ixx": mass * (y * y + z * z) / 12,
+        "iyy": mass * (x * x + z * z) / 12,
+        "izz": mass * (x * x + y * y) / 12,
+    }
+
+
+def _inertial(link: ET.Element, mass: float, inertia: dict[str, float], xyz="0 0 0") -> None:
+    for old in link.findall("inertial"):
+        link.remove(old)
+    inertial = ET.SubElement(link, "inertial")
+    ET.SubElement(inertial, "origin", xyz=xyz, rpy="0 0 0")
+    ET.SubElement(inertial, "mass", value=f"{mass:.6g}")
+    ET.SubElement(
+        inertial,
+        "inertia",
+        ixx=f"{inertia['ixx']:.6g}",
+        ixy="0",
+        ixz="0",
+        iyy=f"{inertia['iyy']:.6g}",
+        iyz="0",
+        izz=f"{inertia['izz']:.6g}",
+    )
+
+
+def _box_link(
+    robot: ET.Element, name: str, mass: float, size, xyz: str, rgba: str, collision: bool = True
+) -> None:
+    link = ET.SubElement(robot, "link", name=name)
+    _inertial(link, mass, _box_inertia(mass, size), xyz)
+    for tag in ("visual", "collision") if collision else ("visual",):
+        element = ET.SubElement(link, tag)
+        ET.SubElement(element, "origin", xyz=xyz, rpy="0 0 0")
+        geometry = ET.SubElement(element, "geometry")
+        ET.SubElement(geometry, "box", size=" ".join(f"{s:.6g}" for s in size))
+        if tag == "visual":
+            material = ET.SubElement(element, "material", name=f"{name}_colour")
+            ET.SubElement(material, "color", rgba=rgba)
+
+
+def _joint(robot, name, kind, parent, child, xyz="0 0 0", axis=None, limit=None) -> None:
+    joint = ET.SubElement(robot, "joint", name=name, type=kind)
+    ET.SubElement(joint, "parent", link=parent)
+    ET.SubElement(joint, "child", link=child)
+    ET.SubElement(joint, "origin", xyz=xyz, rpy="0 0 0")
+    if axis is not None:
+        ET.SubElement(joint, "axis", xyz=axis)
+    if limit is not None:
+        ET.SubElement(joint, "limit", **limit)
+
+
+def cell_robot_urdf_text(visuals: bool = True) -> str:
+    """The URDF of UR5 + FT 300 + box gripper, with absolute mesh paths.
+
+    ``visuals=False`` drops the arm's visual meshes (.dae): the physics does not need them and
+    parsing them is most of the 1 s load time; :func:`segdmp.sim.render_still` keeps them.
+    """
+    share = example_robot_data_dir()
+    source = share / "robots" / "ur_description" / "urdf" / "ur5_robot.urdf"
+    text = source.read_text(encoding="utf-8").replace(
+        "package://example-robot-data/", f"{share.as_posix()}/"
+    )
+    robot = ET.fromstring(text)
+    for link in robot.findall("link"):
+        if not visuals:
+            for visual in link.findall("visual"):
+                link.remove(visual)
+        name = link.get("name")
+        if name in _WRIST_CYLINDERS:
+            radius, height = _WRIST_CYLINDERS[name]
+            mass = float(link.find("inertial/mass").get("value"))
+            side = mass * (3 * radius**2 + height**2) / 12
+            axial = 0.5 * mass * radius**2
+            inertia = {"ixx": side, "iyy": axial, "izz": side}
+            # reflected rotor inertia of the harmonic drive, lumped isotropically so the
+            # tensor stays physical (an axis-only addition breaks the triangle inequality)
+            inertia = {axis: value + WRIST_ARMATURE_KG_M2 for axis, value in inertia.items()}
+            _inertial(link, mass, inertia)
+        elif name in ("ee_link", "tool0", "base"):
+            _inertial(link, 1e-3, {"ixx": 1e-7, "iyy": 1e-7, "izz": 1e-7})
+
+    ft_size = (0.075, 0.075, FT300_THICKNESS_M)
+    _box_link(robot, "ft300", FT300_MASS_KG, ft_size, f"0 0 {ft_size[2] / 2}", "0.2 0.2 0.2 1")
+    _joint(robot, "tool0_ft300_joint", "fixed", "tool0", "ft300")
+    body = GRIPPER_BODY_SIZE_M
+    _box_link(
+        robot, "gripper_base", GRIPPER_BODY_MASS_KG, body, f"0 0 {body[2] / 2}", "0.15 0.15 0.15 1"
+    )
+    _joint(robot, FT_JOINT, "fixed", "ft300", "gripper_base", xyz=f"0 0 {FT300_THICKNESS_M}")
+    pad = PAD_SIZE_M
+    half_stroke = GRIPPER_STROKE_M / 2
+    pad_z = body[2] + pad[2] / 2
+    for name, sign in (("finger_left", 1.0), ("finger_right", -1.0)):
+        _box_link(
+            robot,
+            name,
+            FINGER_MASS_KG,
+            pad,
+            f"{sign * pad[0] / 2} 0 {pad_z}",
+            "0.55 0.55 0.6 1",
+        )
+        _joint(
+            robot,
+            f"{name}_joint",
+            "prismatic",
+            "gripper_base",
+            name,
+            axis=f"{sign} 0 0",
+            limit={"lower": "0", "upper": f"{half_stroke}", "effort": "235", "velocity": "0.075"},
+        )
+    _box_link(
+        robot,
+        TCP_LINK,
+        TCP_FRAME_MASS_KG,
+        (0.002, 0.002, 0.002),
+        "0 0 0",
+        "1 0.3 0.1 1",
+        collision=False,
+    )
+    _joint(robot, "tcp_joint", "fixed", "gripper_base", TCP_LINK, xyz=f"0 0 {TCP_IN_GRIPPER_M}")
+    return ET.tostring(robot, encoding="unicode")
+
+
+@functools.lru_cache(maxsize=2)
+def cell_robot_urdf_path(visuals: bool = True) -> Path:
+    """Write :func:`cell_robot_urdf_text` once per process to a temporary folder."""
+    text = cell_robot_urdf_text(visuals)
+    digest = hashlib.sha256(text.encode()).hexdigest()[:12]
+    name = "ur5_ft300_gripper.urdf" if visuals else "ur5_ft300_gripper_physics.urdf"
+    path = Path(tempfile.gettempdir()) / f"segdmp-sim-{digest}" / name
+    if not path.is_file() or path.read_text(encoding="utf-8") != text:
+        atomic_write_text(path, text)
+    return path
+
+
+# -- kinematics (pure numpy, checked against pybullet in tests/test_sim_robot.py) -------------
+
+
+@dataclass(frozen=True)
+class _Step:
+    transform: np.ndarray  # 4x4, the joint origin
+    axis: np.ndarray | None  # revolute axis in the joint frame, None for fixed
+
+
+@functools.lru_cache(maxsize=1)
+def _chain() -> tuple[_Step, ...]:
+    robot = ET.fromstring(cell_robot_urdf_text())
+    by_child = {j.find("child").get("link"): j for j in robot.findall("joint")}
+    steps: list[_Step] = []
+    link = TCP_LINK
+    while link in by_child:
+        joint = by_child[link]
+        origin = joint.find("origin")
+        xyz = [float(v) for v in origin.get("xyz", "0 0 0").split()]
+        rpy = [float(v) for v in origin.get("rpy", "0 0 0").split()]
+        transform = np.eye(4)
+        transform[:3, :3] = _quat.rpy_matrix(*rpy)
+        transform[:3, 3] = xyz
+        axis = None
+        if joint.get("type") == "revolute":
+            axis = np.array([float(v) for v in joint.find("axis").get("xyz").split()])
+        elif joint.get("type") != "fixed":
+            raise RuntimeError(f"unexpected joint {joint.get('name')} on the arm chain")
+        steps.append(_Step(transform, axis))
+        link = joint.find("parent").get("link")
+    steps.reverse()
+    # merge consecutive fixed transforms into the next joint's origin
+    merged: list[_Step] = []
+    pending = np.eye(4)
+    for step in steps:
+        pending = pending @ step.transform
+        if step.axis is not None:
+            merged.append(_Step(pending, step.axis))
+            pending = np.eye(4)
+    merged.append(_Step(pending, None))
+    if sum(s.axis is not None for s in merged) != 6:
+        raise RuntimeError("the UR5 chain should have 6 revolute joints")
+    return tuple(merged)
+
+
+def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    x, y, z = axis
+    c, s = math.cos(angle), math.sin(angle)
+    t = 1 - c
+    return np.array(
+        [
+            [t * x * x + c, t * x * y - s * z, t * x * z + s * y],
+            [t * x * y + s * z, t * y * y + c, t * y * z - s * x],
+            [t * x * z - s * y, t * y * z + s * x, t * z * z + c],
+        ]
+    )
+
+
+def _cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (n, 3) arrays (np.cross is ~10x slower for small arrays)."""
+    out = np.empty_like(a)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
+@functools.lru_cache(maxsize=1)
+def _fk_terms() -> tuple[tuple, np.ndarray, np.ndarray]:
+    """Per revolute joint: (origin translation, origin rotation, axis in the parent frame,
+    basis-axis index or -1), and the final fixed transform to the TCP."""
+    joints = []
+    chain = _chain()
+    for step in chain[:-1]:
+        axis = step.axis
+        basis = -1
+        for k in range(3):
+            if np.allclose(axis, np.eye(3)[k]):
+                basis = k
+        r_o = step.transform[:3, :3].copy()
+        joints.append((step.transform[:3, 3].copy(), r_o, r_o @ axis, basis, axis))
+    last = chain[-1].transform
+    return tuple(joints), last[:3, 3].copy(), last[:3, :3].copy()
+
+
+def _origin_times_joint(r_o: np.ndarray, basis: int, axis: np.ndarray, angle: float) -> np.ndarray:
+    """``R_origin @ Rot(axis, angle)``, by columns when the axis is a basis vector."""
+    c, s = math.cos(angle), math.sin(angle)
+    if basis == 2:
+        m = r_o.copy()
+        m[:, 0] = c * r_o[:, 0] + s * r_o[:, 1]
+        m[:, 1] = c * r_o[:, 1] - s * r_o[:, 0]
+        return m
+    if basis == 1:
+        m = r_o.copy()
+        m[:, 0] = c * r_o[:, 0] - s * r_o[:, 2]
+        m[:, 2] = s * r_o[:, 0] + c * r_o[:, 2]
+        return m
+    return r_o @ _axis_rotation(axis, angle)
+
+
+def forward_kinematics(q_rad) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """TCP pose and geometric Jacobian of the arm.
+
+    Returns
+    -------
+    position_m : (3,) TCP position in the base frame
+    rotation : (3, 3) TCP orientation (columns: tool axes in the base frame)
+    jacobian : (6, 6) ``[v; w] = J qdot``, base frame, linear rows first
+    """
+    joints, t_last, r_last = _fk_terms()
+    rot = np.eye(3)
+    pos = np.zeros(3)
+    origins = np.empty((6, 3))
+    axes = np.empty((6, 3))
+    for i, (t_o, r_o, axis_in_parent, basis, axis) in enumerate(joints):
+        pos = pos + rot @ t_o
+        origins[i] = pos
+        axes[i] = rot @ axis_in_parent
+        rot = rot @ _origin_times_joint(r_o, basis, axis, float(q_rad[i]))
+    pos = pos + rot @ t_last
+    rot = rot @ r_last
+    jacobian = np.empty((6, 6))
+    jacobian[:3] = _cross_rows(axes, pos - origins).T
+    jacobian[3:] = axes.T
+    return pos, rot, jacobian
+
+
+def solve_ik(
+    position_m,
+    rotation,
+    q_start_rad,
+    iterations: int = 3,
+    damping: float = 1e-3,
+    tolerance_m: float = 1e-7,
+) -> np.ndarray:
+    """Damped-least-squares IK: ``dq = J^T (J J^T + lambda^2 I)^-1 e`` from ``q_start_rad``.
+
+    A few iterations from the previous tick's solution converge to sub-micrometre error for
+    the smooth targets of a 125 Hz controller.
+    """
+    q = np.array(q_start_rad, dtype=np.float64)
+    target_p = np.asarray(position_m, dtype=np.float64)
+    target_r = np.asarray(rotation, dtype=np.float64)
+    eye = np.eye(6) * damping**2
+    for _ in range(iterations):
+        p, r, jac = forward_kinematics(q)
+        error = np.empty(6)
+        error[:3] = target_p - p
+        error[3:] = _quat.rotation_vector_of_matrix(target_r @ r.T)
+        if np.max(np.abs(error)) < tolerance_m:
+            break
+        q += jac.T @ np.linalg.solve(jac @ jac.T + eye, error)
+    return q
+
+
+def solve_ik_from_state(
+    position_m,
+    rotation,
+    q_start_rad,
+    q_now_rad,
+    p_now_m,
+    r_now,
+    jacobian_now,
+    damping: float = 1e-3,
+) -> np.ndarray:
+    """One damped-least-squares step from ``q_start_rad`` using the kinematics already computed
+    at the measured state ``q_now_rad`` (its pose and Jacobian), so a control tick needs one
+    forward-kinematics evaluation instead of two.
+
+    The pose at ``q_start`` is predicted to first order, ``x(q_start) ~ x(q_now) + J (q_start
+    - q_now)``; the two differ by the tracking error (~1e-4 rad), so the prediction error is
+    ~1e-8 m and is corrected on the next tick, never accumulated.
+    """
+    q_start = np.asarray(q_start_rad, dtype=np.float64)
+    error = np.empty(6)
+    error[:3] = np.asarray(position_m) - p_now_m
+    error[3:] = _quat.rotation_vector_of_matrix(np.asarray(rotation) @ r_now.T)
+    error -= jacobian_now @ (q_start - np.asarray(q_now_rad))
+    jac = jacobian_now
+    return q_start + jac.T @ np.linalg.solve(jac @ jac.T + np.eye(6) * damping**2, error)

@@ -1,0 +1,273 @@
+"""Tests of the simulated UR5 cell (segdmp.sim): sensor, kinematics, teaching, replay."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pybullet")
+
+from segdmp import sim  # noqa: E402
+from segdmp.data import Demonstration, Phase  # noqa: E402
+from segdmp.sim import _robot  # noqa: E402
+from segdmp.sim._admittance import Admittance, AdmittanceParameters  # noqa: E402
+from segdmp.sim._cell import Cell  # noqa: E402
+from segdmp.sim._workpieces import workpiece_urdfs  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def usb_demo() -> Demonstration:
+    return sim.teach("usb", seed=0)
+
+
+def test_tasks_cover_every_workpiece_plus_pick_place_and_put_down():
+    assert sim.TASKS == ("usb", "usb-b", "pipe", "ring", "square-peg", "pick-place", "put-down")
+
+
+def test_list_tasks_prints_one_per_line(capsys):
+    from segdmp.cli import main
+
+    assert main(["teach", "--list-tasks"]) == 0
+    assert capsys.readouterr().out.split() == list(sim.TASKS)
+
+
+def test_unknown_task_is_a_clear_error():
+    with pytest.raises(ValueError, match="unknown task 'peg'"):
+        sim.teach("peg")
+
+
+def test_forward_kinematics_matches_pybullet():
+    with Cell("usb", sensor=sim.SensorModel.ideal()) as cell:
+        rng = np.random.default_rng(3)
+        for _ in range(5):
+            q = cell.q_home + rng.uniform(-0.4, 0.4, 6)
+            cell.reset_arm(q)
+            state = cell.client.getLinkState(cell.robot, cell.tcp_link, computeForwardKinematics=1)
+            p, r, _ = _robot.forward_kinematics(q)
+            np.testing.assert_allclose(p, state[4], atol=1e-7)
+            q_pb = np.array([state[5][3], *state[5][:3]])
+            q_pb /= np.linalg.norm(q_pb)  # pybullet's is unit to ~1e-8 only
+            q_ours = sim._quat.from_matrix(r)
+            assert abs(abs(np.dot(q_pb, q_ours)) - 1.0) < 1e-12
+
+
+def test_ik_reaches_target():
+    p0, r0, _ = _robot.forward_kinematics(np.array([0.0, -1.5, 1.5, -1.6, -1.57, 0.0]))
+    q = _robot.solve_ik(p0 + [0.02, -0.01, 0.03], r0, [0.0, -1.5, 1.5, -1.6, -1.57, 0.0], 20)
+    p, r, _ = _robot.forward_kinematics(q)
+    np.testing.assert_allclose(p, p0 + [0.02, -0.01, 0.03], atol=1e-7)
+    np.testing.assert_allclose(r, r0, atol=1e-7)
+
+
+def test_ft_at_rest_reads_tool_weight_then_zero_after_compensation():
+    weight = _robot.TOOL_MASS_KG * 9.81
+    with Cell("usb", sensor=sim.SensorModel.ideal()) as cell:
+        _, r, _ = _robot.forward_kinematics(cell.joint_state()[0])
+        raw = cell.read_wrench(r, compensate=False)
+        compensated = cell.read_wrench(r)
+    assert abs(np.linalg.norm(raw[:3]) - weight) < 0.05
+    # tool pointing down: the weight acts along +z of the tool frame
+    assert abs(raw[2] - weight) < 0.05
+    assert np.linalg.norm(compensated[:3]) < 0.05
+    assert np.linalg.norm(compensated[3:]) < 0.005
+
+
+def test_ft_with_default_noise_averages_to_the_weight():
+    with Cell("usb", seed=5) as cell:
+        _, r, _ = _robot.forward_kinematics(cell.joint_state()[0])
+        samples = np.array([cell.read_wrench(r, compensate=False) for _ in range(125)])
+    assert abs(samples[:, 2].mean() - _robot.TOOL_MASS_KG * 9.81) < 0.05
+    assert 0.05 < samples[:, 2].std() < 0.2  # FT 300 signal noise 0.1 N
+
+
+def test_admittance_is_the_exact_solution_for_a_constant_force():
+    params = AdmittanceParameters(cutoff_hz=1e6, deadband_N=0.0, deadband_Nm=0.0)
+    adm = Admittance(0.008, params)
+    force = np.array([10.0, 0, 0, 0, 0, 0])
+    x = 0.0
+    for _ in range(100):
+        x += adm.update(force)[0]
+    t = 0.8
+    m, d = params.mass_kg, params.damping_Nspm
+    exact = 10.0 / d * (t - m / d * (1 - np.exp(-d * t / m)))
+    # the input filter adds a (negligible here) lag of one sample at most
+    assert abs(x - exact) < 10.0 / d * 0.008 + 1e-9
+    assert abs(adm.velocity[0] - 10.0 / d) < 1e-3
+
+
+def test_teaching_records_a_complete_demonstration(usb_demo):
+    d = usb_demo
+    assert d.metadata["task"] == "usb" and d.metadata["outcome"]["success"]
+    assert np.allclose(np.diff(d.t_s), 1 / 125)
+    for name in ("force_N", "torque_Nm", "linear_velocity_mps", "human_force_N", "phase"):
+        assert getattr(d, name) is not None
+    phases = set(np.unique(d.phase).tolist())
+    assert {int(Phase.INITIAL_APPROACH), int(Phase.PICKUP), int(Phase.INSERTION)} <= phases
+    ((start, end),) = d.insertion_intervals.tolist()
+    assert np.all(d.phase[start:end] == Phase.INSERTION)
+    assert d.gripper_command[start] == 1 and d.gripper_command[end + 10] == 0
+    # the human pressed close before the insertion and open after it
+    events = sim.gripper_events_of(d)
+    assert [a for _, a in events] == ["close", "open"]
+
+
+def test_human_force_and_ft_agree_in_free_space(usb_demo):
+    d = usb_demo
+    free = np.flatnonzero(d.phase == Phase.INITIAL_APPROACH)
+    rot = np.array([sim._quat.to_matrix(q) for q in d.quaternion_wxyz[free]])
+    ft_base = np.einsum("nij,nj->ni", rot, d.force_N[free])
+    error = np.linalg.norm(ft_base - d.human_force_N[free], axis=1)
+    peak = np.max(np.linalg.norm(d.human_force_N[free], axis=1))
+    assert peak > 3.0  # the human really pushed
+    assert np.sqrt(np.mean(error**2)) < 0.5  # noise 0.1 N x 3 plus the tool's inertia
+
+
+def test_same_seed_same_recording_bit_for_bit(usb_demo):
+    again = sim.teach("usb", seed=0)
+    assert again.equals(usb_demo)
+
+
+def test_recording_survives_save_and_load(usb_demo, tmp_path):
+    path = usb_demo.save(tmp_path / "demo.npz")
+    assert Demonstration.load(path).equals(usb_demo)
+
+
+@pytest.fixture(scope="module")
+def usb_replay(usb_demo) -> sim.ExecutionOutcome:
+    return sim.replay(usb_demo)
+
+
+def test_replay_of_own_demonstration_succeeds(usb_replay):
+    outcome = usb_replay
+    assert outcome.success, outcome.to_dict()
+    assert outcome.insertion_path_m.shape[1] == 3 and len(outcome.insertion_path_m) > 10
+    assert outcome.recording is not None
+
+
+def test_force_control_with_zero_gains_is_position_control(usb_demo, usb_replay):
+    zero = sim.replay(usb_demo, force_control=sim.ForceControl(K_F=0.0, K_M=0.0))
+    # same samples bit for bit; only the metadata records the (zero) controller
+    same_meta = zero.recording.replace(metadata=usb_replay.recording.metadata)
+    assert same_meta.equals(usb_replay.recording)
+
+
+def test_force_control_replay_succeeds(usb_demo):
+    outcome = sim.replay(usb_demo, force_control=sim.ForceControl())
+    assert outcome.success, outcome.to_dict()
+
+
+def test_replay_accepts_the_dmp_force_coupling(usb_demo):
+    from segdmp.dmp import ForceCoupling
+
+    coupling = ForceCoupling(gain_m_per_N=5e-5, gain_rad_per_Nm=2e-4)
+    outcome = sim.replay(usb_demo, force_control=coupling)
+    assert outcome.success, outcome.to_dict()
+
+
+def test_execute_runs_a_dmp_pose_trajectory_like_a_replay(usb_demo, usb_replay):
+    from segdmp.dmp import PoseTrajectory
+
+    rollout = PoseTrajectory(
+        t=usb_demo.t_s,
+        positions=usb_demo.position_m,
+        quaternions=usb_demo.quaternion_wxyz,
+        velocities=usb_demo.linear_velocity_mps,
+        angular_velocities=usb_demo.angular_velocity_radps,
+    )
+    outcome = sim.execute(rollout, sim.gripper_events_of(usb_demo), task="usb")
+    assert np.array_equal(outcome.recording.position_m, usb_replay.recording.position_m)
+    assert outcome.success
+
+
+def test_replay_shifted_one_mm_sideways_fails_on_the_rim(usb_demo):
+    offset = np.array(usb_demo.metadata["goal_offset_m"]) + [0.0, 0.001, 0.0]
+    outcome = sim.replay(usb_demo, goal_offset_m=offset)
+    assert not outcome.success
+    assert outcome.failure in ("stuck_on_rim", "jammed"), outcome.to_dict()
+
+
+def test_execute_rejects_bad_trajectories():
+    t = np.arange(10) / 125
+    pos = np.tile([0.4, 0.0, 0.3], (10, 1))
+    quat = np.tile([0.0, 1.0, 0.0, 0.0], (10, 1))
+    bad = pos.copy()
+    bad[3, 1] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        sim.execute((t, bad, quat), [], task="usb")
+    with pytest.raises(ValueError, match="strictly increasing"):
+        sim.execute((t[::-1], pos, quat), [], task="usb")
+    with pytest.raises(ValueError, match="metres"):
+        sim.execute((t, pos * 1000, quat), [], task="usb")
+    with pytest.raises(ValueError, match="'close' or 'open'"):
+        sim.execute((t, pos, quat), [(0.01, "grab")], task="usb")
+    with pytest.raises(ValueError, match="metres"):
+        sim.execute((t, pos, quat), [], task="usb", goal_offset_m=(5.0, 0, 0))
+
+
+def test_workpiece_urdfs_in_assets_match_the_generator():
+    from segdmp._paths import assets_dir
+
+    folder = assets_dir() / "workpieces"
+    for name, text in workpiece_urdfs().items():
+        path = folder / name
+        assert path.is_file(), f"{path} missing: run segdmp.sim.write_workpiece_urdfs()"
+        assert path.read_text(encoding="utf-8") == text, f"{path} is stale"
+
+
+@pytest.mark.slow
+def test_same_seed_same_recording_in_a_child_process(usb_demo, tmp_path):
+    import subprocess
+    import sys
+
+    out = tmp_path / "child.npz"
+    code = f"from segdmp import sim; sim.teach('usb', seed=0).save({str(out)!r})"
+    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)
+    assert Demonstration.load(out).equals(usb_demo)
+
+
+def test_render_still_shows_the_cell():
+    image = sim.render_still("usb", width=96, height=72)
+    assert image.shape == (72, 96, 3) and image.dtype == np.uint8
+    assert image.std() > 10  # not a blank canvas
+
+
+def test_cli_teach_and_replay(tmp_path, capsys):
+    from segdmp.cli import main
+
+    out = tmp_path / "demo.npz"
+    assert main(["teach", "--task", "usb", "--seed", "0", "--out", str(out)]) == 0
+    capsys.readouterr()
+    assert main(["replay", str(out), "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["success"] is True and result["failure"] is None
+
+
+_KNOWN_JAM = pytest.mark.xfail(
+    reason="ring seed 1: the exact, stiff replay jams at the bore entry (0.03 mm of tracking "
+    "drift at first contact); the paper reports this sensitivity for its metal ring",
+    strict=False,
+)
+_MATRIX = [
+    pytest.param(task, seed, marks=_KNOWN_JAM) if (task, seed) == ("ring", 1) else (task, seed)
+    for task in ("usb", "usb-b", "pipe", "ring", "square-peg", "pick-place", "put-down")
+    for seed in (0, 1, 2)
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("task", "seed"), _MATRIX)
+def test_every_task_replays_its_own_demonstration(task, seed):
+    demo = sim.teach(task, seed=seed)
+    assert demo.metadata["outcome"]["success"], demo.metadata["outcome"]
+    outcome = sim.replay(demo)
+    assert outcome.success, outcome.to_dict()
+
+
+@pytest.mark.slow
+def test_pipe_shifted_one_mm_fails():
+    demo = sim.teach("pipe", seed=0)
+    offset = np.array(demo.metadata["goal_offset_m"]) + [0.0, 0.001, 0.0]
+    outcome = sim.replay(demo, goal_offset_m=offset)
+    assert outcome.failure in ("stuck_on_rim", "jammed"), outcome.to_dict()

@@ -1,0 +1,107 @@
+"""Pure-numpy parts of segdmp.sim: rotations, minimum jerk, workpiece geometry (no physics)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from segdmp import quaternion
+from segdmp.sim import _quat
+from segdmp.sim._teach import minimum_jerk
+from segdmp.sim._workpieces import WORKPIECES, _octagon_prism
+
+unit = st.floats(-1.0, 1.0, allow_nan=False)
+
+
+@settings(deadline=None, max_examples=60)
+@given(unit, unit, unit, unit)
+def test_quaternion_matrix_round_trip(w, x, y, z):
+    q = np.array([w, x, y, z])
+    if np.linalg.norm(q) < 1e-3:
+        return
+    q /= np.linalg.norm(q)
+    back = _quat.from_matrix(_quat.to_matrix(q))
+    assert abs(abs(np.dot(back, q)) - 1.0) < 1e-9
+    r = _quat.to_matrix(q)
+    np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-12)
+
+
+@settings(deadline=None, max_examples=60)
+@given(st.floats(-3.0, 3.0), st.floats(-3.0, 3.0), st.floats(-3.0, 3.0))
+def test_rotation_vector_log_inverts_exp(a, b, c):
+    v = np.array([a, b, c])
+    if np.linalg.norm(v) > math.pi - 1e-3:
+        return
+    r = _quat.to_matrix(_quat.from_rotation_vector(v))
+    np.testing.assert_allclose(_quat.rotation_vector_of_matrix(r), v, atol=1e-9)
+
+
+@settings(deadline=None, max_examples=60)
+@given(unit, unit, unit, unit, st.floats(-3.0, 3.0), st.floats(-3.0, 3.0), st.floats(-3.0, 3.0))
+def test_fast_paths_agree_with_the_kit_quaternion_module(w, x, y, z, a, b, c):
+    q = np.array([w, x, y, z])
+    if np.linalg.norm(q) < 1e-3:
+        return
+    q /= np.linalg.norm(q)
+    np.testing.assert_allclose(_quat.to_matrix(q), quaternion.to_matrix(q), atol=1e-12)
+    r = quaternion.to_matrix(q)
+    np.testing.assert_allclose(_quat.from_matrix(r), quaternion.from_matrix(r), atol=1e-12)
+    v = np.array([a, b, c])
+    np.testing.assert_allclose(_quat.from_rotation_vector(v), quaternion.exp(v), atol=1e-12)
+    if np.linalg.norm(v) < math.pi - 1e-3:
+        rv = _quat.rotation_vector_of_matrix(quaternion.to_matrix(quaternion.exp(v)))
+        np.testing.assert_allclose(rv, quaternion.log(quaternion.exp(v)), atol=1e-9)
+    other = quaternion.exp(v)
+    np.testing.assert_allclose(_quat.multiply(q, other), quaternion.multiply(q, other), atol=1e-12)
+
+
+def test_pybullet_order_conversion():
+    q = np.array([0.5, 0.5, -0.5, 0.5])
+    assert _quat.to_xyzw(q) == [0.5, -0.5, 0.5, 0.5]
+    np.testing.assert_allclose(_quat.from_xyzw(_quat.to_xyzw(q)), q)
+
+
+@settings(deadline=None, max_examples=50)
+@given(st.floats(0.0, 1.0), st.floats(0.0, 1.0))
+def test_minimum_jerk_is_monotone_from_zero_to_one(u1, u2):
+    lo, hi = sorted((u1, u2))
+    assert 0.0 <= minimum_jerk(lo) <= minimum_jerk(hi) <= 1.0
+    assert minimum_jerk(0.0) == 0.0 and minimum_jerk(1.0) == 1.0
+
+
+def _inside_boxes(point, boxes) -> bool:
+    for box in boxes:
+        r = _quat.to_matrix(np.array(box.quaternion_wxyz))
+        local = r.T @ (np.asarray(point) - np.asarray(box.position_m))
+        if np.all(np.abs(local) <= np.asarray(box.half_extents_m) + 1e-12):
+            return True
+    return False
+
+
+def test_octagon_prism_is_an_octagon_not_a_star():
+    boxes = _octagon_prism(0.016, 0.0, 0.01, (1, 1, 1, 1))
+    r = 0.008
+    rng = np.random.default_rng(0)
+    for _ in range(2000):
+        p = rng.uniform(-0.012, 0.012, 2)
+        angle = math.atan2(p[1], p[0])
+        # distance to the octagon boundary along this direction
+        sector = (angle + math.pi / 8) % (math.pi / 4) - math.pi / 8
+        boundary = r / math.cos(sector)
+        inside_octagon = np.hypot(*p) < boundary - 1e-6
+        outside_octagon = np.hypot(*p) > boundary + 1e-6
+        inside = _inside_boxes([p[0], p[1], 0.005], boxes)
+        if inside_octagon:
+            assert inside, p
+        if outside_octagon:
+            assert not inside, p
+
+
+def test_fits_are_as_documented():
+    tight = {name: w.clearance_m for name, w in WORKPIECES.items() if w.insertion}
+    assert tight["square-peg"] == 0.0005
+    for name in ("usb", "usb-b", "pipe", "ring"):
+        assert 0.0001 <= tight[name] <= 0.0002, name

@@ -12,6 +12,7 @@ import importlib.metadata
 import shutil
 
 from segdmp._paths import assets_dir, datasets_dir
+from segdmp._quiet import quiet_c_output
 
 __all__ = ["Finding", "check_environment", "find_chromium"]
 
@@ -75,7 +76,8 @@ def _package(dist: str, module: str | None, required: bool) -> Finding:
         return Finding(dist, False, required, f"not installed ({hint})")
     if module is not None:
         try:
-            importlib.import_module(module)
+            with quiet_c_output():  # pybullet prints its build time on import
+                importlib.import_module(module)
         except Exception as err:  # installed but broken
             return Finding(dist, False, required, f"{version} is installed but fails: {err}")
     return Finding(dist, True, required, version)
@@ -94,10 +96,11 @@ def check_environment() -> list[Finding]:
     except Exception as err:
         findings.append(Finding("torch GPU", False, False, f"torch does not start: {err}"))
     try:
-        import pybullet
+        with quiet_c_output():  # pybullet prints its build time and argv on fd 1 / 2
+            import pybullet
 
-        client = pybullet.connect(pybullet.DIRECT)
-        pybullet.disconnect(client)
+            client = pybullet.connect(pybullet.DIRECT)
+            pybullet.disconnect(client)
         findings.append(Finding("pybullet headless", True, True, "loads and connects (DIRECT)"))
     except Exception as err:
         findings.append(Finding("pybullet headless", False, True, f"does not start: {err}"))

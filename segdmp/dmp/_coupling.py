@@ -163,13 +163,15 @@ class ForceCoupling:
     Parameters
     ----------
     gain_m_per_N : float
-        ``K_F``, metres of setpoint offset per newton (compliance); default 0.5 mm/N.
+        ``K_F``, metres of setpoint offset per newton (compliance); default 0.05 mm/N. With the
+        simulated UR5's ~6 kN/m TCP stiffness the loop gain is ``K_F * 6000``: keep it below ~0.5.
     gain_rad_per_Nm : float
-        ``K_M``, radians per newton metre; default 0.01 rad/(N m).
+        ``K_M``, radians per newton metre; default 0.002 rad/(N m) (the same defaults as
+        :class:`segdmp.sim.ForceControl`; the paper tuned its gains empirically).
     """
 
-    gain_m_per_N: float = 5e-4
-    gain_rad_per_Nm: float = 1e-2
+    gain_m_per_N: float = 5e-5
+    gain_rad_per_Nm: float = 2e-3
 
     def setpoint(self, position_m, quaternion_wxyz, force_N, torque_Nm):
         """``(y_SP, q_SP)`` for a DMP pose and a tool-frame wrench."""

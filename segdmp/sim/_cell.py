@@ -17,15 +17,13 @@ Control structure (facts measured in ``shared/notes/pybullet-cell.md``):
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import functools
 import math
-import os
-import sys
 
 import numpy as np
 
+from segdmp._quiet import quiet_c_output
 from segdmp.sim import _quat, _robot
 from segdmp.sim._sensor import GRAVITY_MPS2, SensorModel, gravity_wrench
 from segdmp.sim._workpieces import Box, Workpiece, workpiece
@@ -69,34 +67,27 @@ class GraspModel:
             )
 
 
-@contextlib.contextmanager
-def _quiet_stdout():
-    """Silence pybullet's C-level prints ("pybullet build time", "argv[0]=", URDF warnings),
-    which would otherwise mix into a command's output (e.g. ``segdmp replay --json``)."""
-    try:
-        fd = sys.stdout.fileno()
-    except (AttributeError, OSError, ValueError):  # no real stdout (notebook kernels differ)
-        yield
-        return
-    sys.stdout.flush()
-    saved = os.dup(fd)
-    try:
-        with open(os.devnull, "wb") as devnull:
-            os.dup2(devnull.fileno(), fd)
-        yield
-    finally:
-        _flush_c_stdio()  # C stdio buffers what pybullet printed: drop it while silenced
-        os.dup2(saved, fd)
-        os.close(saved)
+def _scene_entries(name, fixture_pos, fixture_rot, part_pos, holder_pos) -> list[dict]:
+    """Where the workpieces start, as ``metadata["scene"]`` for :func:`segdmp.viz.write_scene_page`.
 
+    URDF paths are relative to ``assets/`` (written by :func:`write_workpiece_urdfs`); poses in
+    the base frame, quaternions ``[w, x, y, z]``.
+    """
 
-def _flush_c_stdio() -> None:
-    try:
-        import ctypes
+    def entry(kind, position, rotation, graspable=False):
+        q = _quat.from_matrix(rotation)
+        return {
+            "urdf": f"workpieces/{name}_{kind}.urdf",
+            "position_m": [float(v) for v in position],
+            "quaternion_wxyz": [float(v) for v in q],
+            "graspable": graspable,
+        }
 
-        ctypes.CDLL(None).fflush(None)
-    except (OSError, AttributeError):
-        pass
+    scene = [entry("fixture", fixture_pos, fixture_rot)]
+    if holder_pos is not None:
+        scene.append(entry("holder", holder_pos, np.eye(3)))
+    scene.append(entry("part", part_pos, np.eye(3), graspable=True))
+    return scene
 
 
 def _rotation_of(quaternion_xyzw) -> np.ndarray:
@@ -138,7 +129,7 @@ class Cell:
         visuals: bool = False,
         execution_gains: bool = False,
     ) -> None:
-        with _quiet_stdout():
+        with quiet_c_output():
             import pybullet as p
             from pybullet_utils import bullet_client
 
@@ -175,7 +166,7 @@ class Cell:
         self.goal_yaw_rad = float(goal_yaw_rad)
 
         self.p = p
-        with _quiet_stdout():
+        with quiet_c_output():
             self.client = bullet_client.BulletClient(connection_mode=p.DIRECT)
         c = self.client
         cid = c._client
@@ -196,7 +187,7 @@ class Cell:
         )
         self.bench = c.createMultiBody(0.0, bench_shape, bench_visual, [0.3, 0.0, -0.02])
 
-        with _quiet_stdout():
+        with quiet_c_output():
             self.robot = c.loadURDF(
                 str(_robot.cell_robot_urdf_path(visuals)),
                 useFixedBase=True,
@@ -242,6 +233,9 @@ class Cell:
             # the part rests on the holder's rim with its leading end hanging in the hole
             start[2] = holder_top - (piece.seat_depth_m)
         self.part = self._make_body(piece.part_boxes, piece.part_mass_kg, start, np.eye(3))
+        self.scene = _scene_entries(
+            piece.name, fixture_pos, yaw_rot, start, self.holder and holder_pos
+        )
         for body in (self.part, self.fixture, self.bench) + ((self.holder,) if self.holder else ()):
             for link in range(-1, c.getNumJoints(body)):
                 c.changeDynamics(body, link, lateralFriction=piece.friction, frictionAnchor=1)

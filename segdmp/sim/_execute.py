@@ -275,6 +275,7 @@ def _run(cell: Cell, t, pos, quat, events, force_control, settle_s) -> Execution
         "source": "segdmp.sim.execute",
         "goal_offset_m": [float(v) for v in cell.goal_offset_m],
         "goal_yaw_rad": float(cell.goal_yaw_rad),
+        "scene": cell.scene,
         "force_control": None
         if force_control is None
         else (

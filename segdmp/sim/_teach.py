@@ -499,5 +499,6 @@ def _run_teaching(
         "workpiece": cell.piece.parameters(),
         "wiggles": human.wiggle_count,
         "outcome": outcome.to_dict(),
+        "scene": cell.scene,
     }
     return recorder.demonstration(intervals, metadata)

@@ -115,6 +115,15 @@ def run_verify(args: argparse.Namespace) -> int:
             report = verify(root / split, progress=False)
         except DatasetError as err:
             raise CommandError(str(err)) from err
+        if report.checked and len(report.missing) == report.checked and not report.unlisted:
+            # A published manifest without its files: the split is not shipped in git (too
+            # large); regenerating it and verifying again proves the files are the published ones.
+            print(
+                f"{root / split}: not on disk (published checksums only, {report.checked} files); "
+                f"regenerate with `segdmp dataset generate {args.name} --split {split} --jobs 2`"
+                " and verify again"
+            )
+            continue
         print(report.summary())
         failed |= not report.ok
     return 1 if failed else 0

@@ -26,15 +26,10 @@ def test_version():
 def test_doctor_reports_a_ready_machine():
     result = run("doctor")
     assert result.returncode == 0, result.stderr
-    for expected in (
-        "torch",
-        "pybullet: loads",
-        "torch sees a GPU",
-        "chromium",
-        "assets:",
-        "all good",
-    ):
+    for expected in ("torch", "pybullet headless", "torch GPU", "chromium", "assets folder"):
         assert expected in result.stdout
+    assert result.stdout.rstrip().endswith("all good")
+    assert "build time" not in result.stdout + result.stderr  # pybullet's banner is silenced
 
 
 def test_doctor_fails_clearly_when_the_kit_files_are_missing(tmp_path):

@@ -64,6 +64,7 @@ HEAVY_PACKAGES = (
     "segdmp.experiments",
     "segdmp.cli",
     "segdmp.datasets",
+    "segdmp.checks.cnn_insertion_detection",  # checks against segdmp.cnn, which is torch
 )
 
 

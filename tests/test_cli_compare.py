@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
+from _synthetic_logs import pick_place_log
 
 from segdmp.cli import main
 from segdmp.data import Demonstration
@@ -24,55 +25,16 @@ KEYS = {
 }
 
 
-def _min_jerk(p0, p1, n):
-    s = np.linspace(0.0, 1.0, n)[:, None]
-    return p0 + (p1 - p0) * (10 * s**3 - 15 * s**4 + 6 * s**5)
-
-
 def _log_rows(seed: int):
     """A 20 Hz pick-and-place; the logger stops for 2 s while the gripper actuates.
 
     At the grasp nothing is written; at the release it writes rows with logging_active = 0
     (both happen with ROS loggers). Returns times, positions, active flags, gripper command.
     """
-    rng = np.random.default_rng(seed)
-    pick = np.array([0.25, -0.20, 0.03]) + np.r_[rng.normal(0, 0.01, 2), 0]
-    place = np.array([0.55, 0.20, 0.03]) + np.r_[rng.normal(0, 0.01, 2), 0]
-    home, up = np.array([0.3, 0.0, 0.25]), np.array([0, 0, 0.1])
-    legs = [
-        (home, pick + up, 2),
-        (pick + up, pick, 1.5),
-        "grasp",
-        (pick, pick + up, 1.5),
-        (pick + up, place + up, 3),
-        (place + up, place, 1.5),
-        "release",
-        (place, place + up, 1.5),
-        (place + up, home, 2),
-    ]
-    t, pos, active, grip = [], [], [], []
-    now, closed = 0.0, 0
-    for leg in legs:
-        if leg == "grasp":
-            now, closed = now + 2.0, 1
-            continue
-        if leg == "release":
-            for _ in range(40):  # rows the logger marks inactive
-                t.append(now)
-                pos.append(pos[-1])
-                active.append(0)
-                grip.append(closed)
-                now += 0.05
-            closed = 0
-            continue
-        pts = _min_jerk(leg[0], leg[1], int(leg[2] * rng.uniform(0.9, 1.1) * 20))
-        for p in pts[1:] if t else pts:
-            t.append(now)
-            pos.append(p)
-            active.append(1)
-            grip.append(closed)
-            now += 0.05 + rng.uniform(-0.004, 0.004)
-    return np.array(t), np.array(pos), np.array(active), np.array(grip, dtype=np.int8)
+    log = pick_place_log(
+        seed, scatter_m=0.01, leg_speed=(0.9, 1.1), step_jitter_s=0.004, inactive_release_rows=40
+    )
+    return log.t_s, log.position_m, log.active, log.gripper
 
 
 def _write_csv(path, seed):

@@ -4,48 +4,19 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _synthetic_logs import pick_place_log
 
 from segdmp.compare import GMR, compare_complete_vs_piecewise, resample_on_phase
 from segdmp.data import Demonstration
 from segdmp.segment import segment_at_pauses
 
 
-def _min_jerk(p0, p1, n):
-    s = np.linspace(0.0, 1.0, n)[:, None]
-    return p0 + (p1 - p0) * (10 * s**3 - 15 * s**4 + 6 * s**5)
-
-
 def _demo(seed: int) -> Demonstration:
     """A 20 Hz pick-and-place with 2 s logging gaps at grasp and release, varied by ``seed``."""
-    rng = np.random.default_rng(seed)
-    pick = np.array([0.25, -0.20, 0.03]) + np.r_[rng.normal(0, 0.01, 2), 0]
-    place = np.array([0.55, 0.20, 0.03]) + np.r_[rng.normal(0, 0.01, 2), 0]
-    home, up = np.array([0.3, 0.0, 0.25]), np.array([0, 0, 0.1])
-    speed = rng.uniform(0.85, 1.15)
-    legs = [
-        (home, pick + up, 2),
-        (pick + up, pick, 1.5),
-        None,
-        (pick, pick + up, 1.5),
-        (pick + up, place + up, 3),
-        (place + up, place, 1.5),
-        None,
-        (place, place + up, 1.5),
-    ]
-    t, pos, now = [], [], 0.0
-    for leg in legs:
-        if leg is None:
-            now += 2.0
-            continue
-        pts = _min_jerk(leg[0], leg[1], int(leg[2] * speed * 20))
-        for p in pts[1:] if t else pts:
-            t.append(now)
-            pos.append(p + rng.normal(scale=0.0005, size=3))
-            now += 0.05
-    n = len(t)
-    return Demonstration(
-        t_s=np.array(t), position_m=np.array(pos), quaternion_wxyz=np.tile([1.0, 0, 0, 0], (n, 1))
+    log = pick_place_log(
+        seed, scatter_m=0.01, demo_speed=(0.85, 1.15), noise_m=0.0005, return_home=False
     )
+    return log.demonstration()
 
 
 @pytest.fixture(scope="module")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _synthetic_logs import pick_place_log
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -19,51 +20,15 @@ from segdmp.segment import (
 RATE_HZ = 20.0
 
 
-def _min_jerk(p0, p1, n):
-    s = np.linspace(0.0, 1.0, n)[:, None]
-    return np.asarray(p0) + (np.asarray(p1) - np.asarray(p0)) * (10 * s**3 - 15 * s**4 + 6 * s**5)
-
-
 def _pick_place(gap_s=2.0, pause_motion_m=0.002, transfer_s=3.0, with_gripper=False):
     """A 20 Hz pick-and-place log whose logger paused ``gap_s`` at the grasp and the release."""
-    home, pick, place = (
-        np.array([0.3, 0.0, 0.25]),
-        np.array([0.25, -0.2, 0.03]),
-        np.array([0.55, 0.2, 0.03]),
+    log = pick_place_log(
+        rate_hz=RATE_HZ,
+        pause_s=gap_s - 1 / RATE_HZ,
+        pause_motion_m=pause_motion_m,
+        transfer_s=transfer_s,
     )
-    up = np.array([0.0, 0.0, 0.10])
-    legs = [
-        (home, pick + up, 2.0),
-        (pick + up, pick, 1.5),
-        "grasp",
-        (pick + [pause_motion_m, 0, 0], pick + up, 1.5),
-        (pick + up, place + up, transfer_s),
-        (place + up, place, 1.5),
-        "release",
-        (place, place + up, 1.5),
-        (place + up, home, 2.0),
-    ]
-    t, pos, grip = [], [], []
-    now, closed = 0.0, 0
-    for leg in legs:
-        if isinstance(leg, str):
-            now += gap_s - 1 / RATE_HZ
-            closed = 1 if leg == "grasp" else 0
-            continue
-        a, b, dur = leg
-        pts = _min_jerk(a, b, int(dur * RATE_HZ))
-        for p in pts if not t else pts[1:]:
-            t.append(now)
-            pos.append(p)
-            grip.append(closed)
-            now += 1 / RATE_HZ
-    n = len(t)
-    return Demonstration(
-        t_s=np.array(t),
-        position_m=np.array(pos),
-        quaternion_wxyz=np.tile([1.0, 0, 0, 0], (n, 1)),
-        gripper_command=np.array(grip, dtype=np.int8) if with_gripper else None,
-    )
+    return log.demonstration(with_gripper=with_gripper)
 
 
 def test_two_pauses_one_pick_to_place_segment():

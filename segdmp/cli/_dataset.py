@@ -18,7 +18,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "Files already on disk and verified are skipped; Ctrl-C leaves only complete files.",
     )
     gen.add_argument("name", help="dataset name, e.g. insertion-v1")
-    gen.add_argument("--split", required=True, choices=("train", "val", "test"))
+    gen.add_argument(
+        "--split", default=None, choices=("train", "val", "test"), help="(not for pick-place-v1)"
+    )
     gen.add_argument("--n", type=int, default=None, help="demonstrations (default: recipe size)")
     gen.add_argument("--seed", type=int, default=0, help="master seed (default 0)")
     gen.add_argument("--jobs", type=int, default=1, help="worker processes (default 1)")
@@ -49,10 +51,14 @@ def run_generate(args: argparse.Namespace) -> int:
     from segdmp.cli import CommandError
     from segdmp.datasets import INSERTION_V1, DatasetError, generate, get_recipe, synthetic_teach
 
+    if args.name == "pick-place-v1":
+        return _generate_pick_place(args)
     try:
         recipe = get_recipe(args.name)
     except ValueError as err:
         raise CommandError(str(err)) from err
+    if args.split is None:
+        raise CommandError(f"{args.name}: --split is required (train, val or test)")
     teach, generator = None, None
     if args.generator == "synthetic":
         if args.out is None:
@@ -89,6 +95,33 @@ def run_generate(args: argparse.Namespace) -> int:
         if full:
             line += f"; the full train split ({full}) would take {full * per_demo / 60:.1f} min"
         print(line)
+    return 0
+
+
+def _generate_pick_place(args: argparse.Namespace) -> int:
+    """``pick-place-v1``: one folder of 11 demonstrations (segdmp.datasets._pick_place)."""
+    from pathlib import Path
+
+    from segdmp._paths import datasets_dir
+    from segdmp.cli import CommandError
+    from segdmp.datasets import DatasetError, generate_pick_place_v1
+
+    if args.split is not None or args.n is not None or args.generator != "sim":
+        raise CommandError(
+            "pick-place-v1 is one folder of 11 simulated demonstrations: "
+            "--split, --n and --generator do not apply"
+        )
+    out = Path(args.out) if args.out else datasets_dir() / "pick-place-v1"
+    try:
+        report = generate_pick_place_v1(
+            out, seed=args.seed, jobs=args.jobs, progress=not args.no_progress
+        )
+    except (DatasetError, ValueError) as err:
+        raise CommandError(str(err)) from err
+    print(
+        f"{report.folder}: generated {report.generated}, skipped {report.skipped} already "
+        f"verified, in {report.elapsed_s:.1f} s; digest {report.digest[:16]}..."
+    )
     return 0
 
 

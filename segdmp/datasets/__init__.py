@@ -19,6 +19,14 @@ from segdmp.datasets._manifest import (
     read_manifest,
     verify,
 )
+from segdmp.datasets._pick_place import (
+    PICK_PLACE_V1,
+    PickPlaceRecipe,
+    PickPlaceReport,
+    generate_pick_place_v1,
+    load_pick_place_v1,
+    verify_pick_place_v1,
+)
 from segdmp.datasets._recipe import (
     INSERTION_V1,
     RECIPES,
@@ -32,6 +40,12 @@ from segdmp.datasets._recipe import (
 from segdmp.datasets._synthetic import SYNTHETIC_TASKS, synthetic_teach
 
 __all__ = [
+    "PICK_PLACE_V1",
+    "PickPlaceRecipe",
+    "PickPlaceReport",
+    "generate_pick_place_v1",
+    "load_pick_place_v1",
+    "verify_pick_place_v1",
     "DatasetError",
     "DatasetRecipe",
     "DemonstrationSpec",

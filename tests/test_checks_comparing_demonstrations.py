@@ -1,0 +1,99 @@
+"""The notebook-08 checkers pass the reference solutions and catch typical wrong answers."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from segdmp.checks import comparing_demonstrations as cd
+
+
+def _reference_cumulative_cost(local_cost):
+    n, m = local_cost.shape
+    padded = np.full((n + 1, m + 1), np.inf)
+    padded[0, 0] = 0.0
+    for i in range(1, n + 1):
+        for j in range(1, m + 1):
+            padded[i, j] = local_cost[i - 1, j - 1] + min(
+                padded[i - 1, j], padded[i, j - 1], padded[i - 1, j - 1]
+            )
+    return padded[1:, 1:]
+
+
+def _no_diagonal(local_cost):
+    n, m = local_cost.shape
+    padded = np.full((n + 1, m + 1), np.inf)
+    padded[0, 0] = 0.0
+    for i in range(1, n + 1):
+        for j in range(1, m + 1):
+            best = 0.0 if i == j == 1 else min(padded[i - 1, j], padded[i, j - 1])
+            padded[i, j] = local_cost[i - 1, j - 1] + best
+    return padded[1:, 1:]
+
+
+def _zero_border(local_cost):
+    # a classic slip: the padding row and column set to 0 instead of +infinity
+    n, m = local_cost.shape
+    padded = np.zeros((n + 1, m + 1))
+    for i in range(1, n + 1):
+        for j in range(1, m + 1):
+            padded[i, j] = local_cost[i - 1, j - 1] + min(
+                padded[i - 1, j], padded[i, j - 1], padded[i - 1, j - 1]
+            )
+    return padded[1:, 1:]
+
+
+def _not_done(local_cost):
+    raise NotImplementedError()
+
+
+def test_dtw_reference_passes():
+    result = cd.check_dtw_cumulative_cost(_reference_cumulative_cost)
+    assert result.passed, str(result)
+    assert "6 cases" in result.message
+
+
+def test_dtw_without_the_diagonal_move_fails_with_a_hint():
+    result = cd.check_dtw_cumulative_cost(_no_diagonal)
+    assert result.status == "failed"
+    assert "D[1, 1]" in result.message
+    assert "diagonal" in result.hint
+
+
+def test_dtw_zero_border_fails_on_the_first_row():
+    result = cd.check_dtw_cumulative_cost(_zero_border)
+    assert result.status == "failed"
+    assert "first row and column" in result.hint
+
+
+def test_dtw_wrong_shape_and_stub():
+    result = cd.check_dtw_cumulative_cost(lambda c: np.zeros((c.shape[0] + 1, c.shape[1] + 1)))
+    assert result.status == "failed" and "shape" in result.message
+    assert cd.check_dtw_cumulative_cost(_not_done).status == "not_done"
+
+
+def _reference_conditional_mean(mean, covariance, t):
+    return mean[1:] + covariance[1:, 0] / covariance[0, 0] * (t - mean[0])
+
+
+def test_gmr_reference_passes():
+    result = cd.check_gmr_component_mean(_reference_conditional_mean)
+    assert result.passed, str(result)
+
+
+def test_gmr_ignoring_the_correlation_fails_with_a_hint():
+    result = cd.check_gmr_component_mean(lambda mean, cov, t: mean[1:])
+    assert result.status == "failed"
+    assert "unchanged" in result.hint
+
+
+def test_gmr_dividing_by_the_standard_deviation_fails():
+    result = cd.check_gmr_component_mean(
+        lambda mean, cov, t: mean[1:] + cov[1:, 0] / np.sqrt(cov[0, 0]) * (t - mean[0])
+    )
+    assert result.status == "failed"
+    assert "variance of time" in result.hint
+
+
+def test_gmr_crash_is_reported_not_raised():
+    result = cd.check_gmr_component_mean(lambda mean, cov, t: mean[5])
+    assert result.status == "failed" and "IndexError" in result.message

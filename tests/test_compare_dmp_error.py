@@ -5,13 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from segdmp.data import Demonstration
-
-dmp = pytest.importorskip("segdmp.dmp", reason="segdmp.dmp (the DMP library) is not importable")
-if not hasattr(dmp, "DMP"):
-    pytest.skip("segdmp.dmp has no DMP class yet", allow_module_level=True)
-
 from segdmp.compare import dmp_reproduction_error  # noqa: E402
+from segdmp.data import Demonstration
 from segdmp.preprocess import clean_gaps, resample_uniform  # noqa: E402
 
 

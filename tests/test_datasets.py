@@ -288,8 +288,8 @@ def _teach_without_labels(task, **kwargs):
 
 @pytest.mark.slow
 def test_generation_with_the_simulated_cell(tmp_path):
-    pytest.importorskip("pybullet")
-    sim = pytest.importorskip("segdmp.sim")
+    from segdmp import sim
+
     assert set(RECIPE.tasks) <= set(sim.TASKS)
     report = ds.generate("insertion-v1", "test", n=1, out=tmp_path, progress=False)
     assert report.generated == 1 and ds.verify(report.folder).ok

@@ -132,7 +132,6 @@ def test_contact_force_removes_the_human_push_in_the_tool_frame():
 
 @pytest.mark.slow
 def test_on_a_taught_usb_demonstration_the_reading_fires_on_a_push_the_contact_in_the_insertion():
-    pytest.importorskip("pybullet")
     from segdmp import sim
     from segdmp.data import Phase
 

@@ -7,9 +7,7 @@ import json
 import numpy as np
 import pytest
 
-pytest.importorskip("pybullet")
-
-from segdmp import sim  # noqa: E402
+from segdmp import sim
 from segdmp.data import Demonstration, Phase  # noqa: E402
 from segdmp.sim import _robot  # noqa: E402
 from segdmp.sim._admittance import Admittance, AdmittanceParameters  # noqa: E402

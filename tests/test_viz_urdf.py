@@ -27,7 +27,8 @@ def ur5():
 
 @pytest.fixture(scope="module")
 def bullet_ur5():
-    p = pytest.importorskip("pybullet")
+    import pybullet as p
+
     client = p.connect(p.DIRECT)
     try:
         body = p.loadURDF(str(ur5_urdf_path()), useFixedBase=True, physicsClientId=client)

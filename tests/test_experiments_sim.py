@@ -63,8 +63,6 @@ def test_pipeline_command_prints_a_summary(tmp_path):
             "--offset-mm",
             "10",
             "0",
-            "--detector",
-            "ground-truth",
             "--out",
             str(out),
             "--json",
@@ -76,6 +74,7 @@ def test_pipeline_command_prints_a_summary(tmp_path):
     assert result.returncode == 0, result.stderr[-2000:]
     summary = json.loads(result.stdout)
     assert summary["success"] is True and summary["failure"] is None
+    assert summary["detector"] == "cnn"  # the shipped weights found the insertion
     assert list(summary["phases"]) == [
         "initial_approach",
         "pickup",

@@ -1,0 +1,128 @@
+"""The eq. 15 checker of notebook 04: passes the reference, names the usual mistakes."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from segdmp.checks import cnn_insertion_detection as nb04
+from segdmp.cnn import window_labels
+
+
+def test_reference_passes():
+    result = nb04.check_window_label(nb04.reference_window_label)
+    assert result.passed, str(result)
+    assert str(result).startswith("PASSED")
+
+
+def test_cases_hold_the_exact_boundaries_and_windows_without_insertion():
+    cases = nb04.window_label_cases()
+    ratios = {
+        round(max(0, min(n + w, e) - max(n, s)) / (e - s), 12)
+        for n, w, s, e in cases
+        if s is not None
+    }
+    assert {0.3, 0.7, 0.0, 1.0} <= ratios
+    assert any(s is None for _, _, s, _ in cases)
+    labels = [nb04.reference_window_label(*case) for case in cases]
+    assert {1, 0, None} <= set(labels)
+
+
+def test_dividing_by_the_window_length_is_named():
+    def by_window(n, w, s, e):
+        if s is None:
+            return 0
+        r = max(0, min(n + w, e) - max(n, s)) / w
+        return 1 if r >= 0.7 else 0 if r <= 0.3 else None
+
+    result = nb04.check_window_label(by_window)
+    assert result.status == "failed"
+    assert "window length" in result.message
+    assert "insertion_end - insertion_start" in result.hint
+
+
+def test_strict_inequalities_fail_at_the_boundaries():
+    def strict(n, w, s, e):
+        if s is None:
+            return 0
+        r = max(0, min(n + w, e) - max(n, s)) / (e - s)
+        return 1 if r > 0.7 else 0 if r < 0.3 else None
+
+    result = nb04.check_window_label(strict)
+    assert result.status == "failed"
+    assert "boundaries" in result.message and ">=" in result.hint
+
+
+def test_unused_windows_must_be_none():
+    def as_zero(n, w, s, e):
+        label = nb04.reference_window_label(n, w, s, e)
+        return 0 if label is None else label
+
+    def as_minus_one(n, w, s, e):
+        label = nb04.reference_window_label(n, w, s, e)
+        return -1 if label is None else label
+
+    assert "0 (negative)" in nb04.check_window_label(as_zero).message
+    assert "-1" in nb04.check_window_label(as_minus_one).message
+
+
+def test_off_by_one_window_end_and_swapped_classes_are_named():
+    def inclusive(n, w, s, e):
+        return nb04.reference_window_label(n, w - 1, s, e)
+
+    def swapped(n, w, s, e):
+        return {1: 0, 0: 1, None: None}[nb04.reference_window_label(n, w, s, e)]
+
+    assert "off by one" in nb04.check_window_label(inclusive).message
+    # without insertion the swapped answer says 1: the generic report names a window
+    result = nb04.check_window_label(swapped)
+    assert result.status == "failed" and "expected" in result.message
+
+
+def test_no_insertion_crash_gets_a_specific_hint():
+    def ignores_none(n, w, s, e):
+        r = max(0, min(n + w, e) - max(n, s)) / (e - s)
+        return 1 if r >= 0.7 else 0 if r <= 0.3 else None
+
+    result = nb04.check_window_label(ignores_none)
+    assert result.status == "failed"
+    assert "without insertion" in result.message and "return 0" in result.hint
+
+
+def test_other_wrong_answers_report_a_window_and_strings_are_refused():
+    result = nb04.check_window_label(lambda n, w, s, e: 0)
+    assert result.status == "failed"
+    assert "expected 1 (positive), got 0 (negative)" in result.message
+    as_text = nb04.check_window_label(
+        lambda n, w, s, e: str(nb04.reference_window_label(n, w, s, e))
+    )
+    assert as_text.status == "failed"
+
+
+def test_stub_is_not_done_and_crash_is_a_failure():
+    def stub(n, w, s, e):
+        raise NotImplementedError()
+
+    assert nb04.check_window_label(stub).status == "not_done"
+    crash = nb04.check_window_label(lambda n, w, s, e: 1 / 0)
+    assert crash.status == "failed" and "ZeroDivisionError" in crash.message
+
+
+@settings(deadline=None, max_examples=200)
+@given(
+    window_start=st.integers(0, 5000),
+    window_length=st.integers(1, 1500),
+    insertion_start=st.integers(0, 6000),
+    insertion_length=st.integers(1, 3000),
+)
+def test_reference_equals_the_library(
+    window_start, window_length, insertion_start, insertion_length
+):
+    interval = np.array([[insertion_start, insertion_start + insertion_length]])
+    label = int(window_labels([window_start], interval, window_length)[0][0])
+    want = None if label == -1 else label
+    got = nb04.reference_window_label(
+        window_start, window_length, insertion_start, insertion_start + insertion_length
+    )
+    assert got == want

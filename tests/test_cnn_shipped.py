@@ -1,0 +1,98 @@
+"""The shipped CNN weights on the shipped test split: Table I, measured here.
+
+The weights were trained with ``segdmp cnn train --dataset insertion-v1 --seed 0 --threads 1
+--max-minutes 20`` on the published train split. At the paper's criterion
+(|predicted and true| / |true| > 0.5) they score recall 0.833 and precision 0.833 on the 58 test
+demonstrations (the paper: 0.947 / 0.887; the kit's target, 0.95 / 0.90, is not reached yet).
+These tests pin what the weights do, so a change that makes detection worse fails.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from segdmp._paths import datasets_dir
+from segdmp.cnn import default_weights_path, detect_insertions, load_detector, score_detections
+from segdmp.datasets import load, read_manifest
+
+
+@pytest.fixture(scope="module")
+def shipped():
+    model, meta = load_detector()  # weights_only=True, checksum checked against the JSON
+    return model, meta
+
+
+@pytest.fixture(scope="module")
+def test_scores(shipped):
+    model, _ = shipped
+    demos = list(load("insertion-v1", split="test"))
+    predicted = [detect_insertions(model, demo).segments for demo in demos]
+    truth = [np.asarray(demo.insertion_intervals) for demo in demos]
+    return score_detections(predicted, truth)
+
+
+def test_weights_are_small_and_record_their_training_data(shipped):
+    _, meta = shipped
+    assert default_weights_path().stat().st_size <= 5 * 1024 * 1024
+    training = meta["info"]["training_data"]
+    for split in ("train", "val"):
+        published = read_manifest(datasets_dir() / "insertion-v1" / split)
+        assert training[split]["digest"] == published["digest"], split
+    assert meta["info"]["seed"] == 0
+
+
+def test_table_one_on_the_test_split(shipped, test_scores):
+    _, meta = shipped
+    assert test_scores.n_demonstrations == 58
+    # What training measured and stored beside the weights is what evaluation measures now.
+    stored = meta["info"]["metrics"]["test"]
+    assert (stored["tp"], stored["fp"], stored["fn"]) == (
+        test_scores.tp,
+        test_scores.fp,
+        test_scores.fn,
+    )
+    assert test_scores.recall >= 0.83, test_scores.table()
+    assert test_scores.precision >= 0.83, test_scores.table()
+
+
+def test_evaluate_command_prints_the_same_scores(test_scores):
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "segdmp",
+            "cnn",
+            "evaluate",
+            "--dataset",
+            "insertion-v1",
+            "--split",
+            "test",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert result.returncode == 0, result.stderr[-2000:]
+    printed = json.loads(result.stdout)
+    for key in (
+        "recall",
+        "precision",
+        "tp",
+        "fp",
+        "fn",
+        "iou_recall",
+        "start_error_s",
+        "end_error_s",
+    ):
+        assert key in printed, key
+    assert (printed["tp"], printed["fp"], printed["fn"]) == (
+        test_scores.tp,
+        test_scores.fp,
+        test_scores.fn,
+    )

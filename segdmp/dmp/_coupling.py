@@ -62,7 +62,34 @@ def _clearance_and_direction(position, centres, radii):
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class ObstacleField:
+class _SphereObstacles:
+    """Spherical obstacles with an influence radius: what both repulsive fields share."""
+
+    centres_m: np.ndarray
+    radii_m: np.ndarray | float = 0.0
+    influence_m: float = 0.12
+    gain: float = 0.5
+
+    def __post_init__(self) -> None:
+        centres, radii = _obstacles(self.centres_m, self.radii_m)
+        object.__setattr__(self, "centres_m", centres)
+        object.__setattr__(self, "radii_m", radii)
+        check.positive(self.influence_m, "influence_m")
+        check.positive(self.gain, "gain")
+
+    def _active(self, position_m):
+        """Clearances ``d`` (safe to divide by), unit directions ``n``, and which act.
+
+        An obstacle acts within its influence radius and beyond 1 mm of its surface (the
+        report's field switches off below 1 mm too, where ``1 / d^2`` would explode).
+        """
+        d, n = _clearance_and_direction(position_m, self.centres_m, self.radii_m)
+        active = (d > 1e-3) & (d < self.influence_m)
+        return np.where(active, d, 1.0), n, active
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class ObstacleField(_SphereObstacles):
     """Potential-field repulsion of the course report, eq. 1, as an acceleration.
 
     ``a = sum_k gamma (1 / d_k^2) (1 - d_k / rho)^2 n_k`` for ``0 < d_k < rho``, where ``d_k``
@@ -83,29 +110,15 @@ class ObstacleField:
         ``gamma``, m^3/s^2; default 0.5.
     """
 
-    centres_m: np.ndarray
-    radii_m: np.ndarray | float = 0.0
-    influence_m: float = 0.12
-    gain: float = 0.5
-
-    def __post_init__(self) -> None:
-        centres, radii = _obstacles(self.centres_m, self.radii_m)
-        object.__setattr__(self, "centres_m", centres)
-        object.__setattr__(self, "radii_m", radii)
-        check.positive(self.influence_m, "influence_m")
-        check.positive(self.gain, "gain")
-
     def acceleration(self, position_m, velocity_mps=None) -> np.ndarray:
         """Repulsive acceleration (3,) at ``position_m``, m/s^2."""
-        d, n = _clearance_and_direction(position_m, self.centres_m, self.radii_m)
-        active = (d > 1e-3) & (d < self.influence_m)  # below 1 mm the report switches off too
-        safe = np.where(active, d, 1.0)
+        safe, n, active = self._active(position_m)
         magnitude = np.where(active, self.gain / safe**2 * (1.0 - safe / self.influence_m) ** 2, 0)
         return np.sum(magnitude[:, None] * n, axis=0)
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class ObstacleGradientField:
+class ObstacleGradientField(_SphereObstacles):
     """The gradient of a repulsive potential (Khatib's FIRAS), as an acceleration.
 
     ``U = sum_k (eta / 2) (1 / d_k - 1 / rho)^2`` for ``d_k < rho`` (0 outside), and
@@ -120,32 +133,18 @@ class ObstacleGradientField:
         ``eta``, m^4/s^2; default 0.05.
     """
 
-    centres_m: np.ndarray
-    radii_m: np.ndarray | float = 0.0
-    influence_m: float = 0.12
     gain: float = 0.05
-
-    def __post_init__(self) -> None:
-        centres, radii = _obstacles(self.centres_m, self.radii_m)
-        object.__setattr__(self, "centres_m", centres)
-        object.__setattr__(self, "radii_m", radii)
-        check.positive(self.influence_m, "influence_m")
-        check.positive(self.gain, "gain")
 
     def potential(self, position_m) -> float:
         """``U`` at ``position_m``, m^2/s^2."""
-        d, _ = _clearance_and_direction(position_m, self.centres_m, self.radii_m)
-        active = (d > 1e-3) & (d < self.influence_m)
-        safe = np.where(active, d, 1.0)
+        safe, _, active = self._active(position_m)
         return float(
             np.sum(np.where(active, 0.5 * self.gain * (1 / safe - 1 / self.influence_m) ** 2, 0))
         )
 
     def acceleration(self, position_m, velocity_mps=None) -> np.ndarray:
         """``-grad U`` (3,) at ``position_m``, m/s^2."""
-        d, n = _clearance_and_direction(position_m, self.centres_m, self.radii_m)
-        active = (d > 1e-3) & (d < self.influence_m)
-        safe = np.where(active, d, 1.0)
+        safe, n, active = self._active(position_m)
         magnitude = np.where(active, self.gain * (1 / safe - 1 / self.influence_m) / safe**2, 0)
         return np.sum(magnitude[:, None] * n, axis=0)
 

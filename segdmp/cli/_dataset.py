@@ -1,4 +1,4 @@
-"""``segdmp dataset generate|verify``: make a split of a demonstration dataset, check its files."""
+"""``segdmp dataset generate|verify|describe``: make a split, check its files, print its facts."""
 
 from __future__ import annotations
 
@@ -45,6 +45,28 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     ver.add_argument("--data", default=None, help="dataset folder (default datasets/NAME)")
     ver.set_defaults(func=run_verify)
+
+    desc = actions.add_parser(
+        "describe",
+        help="print the measured facts of a dataset's splits (for its datasheet)",
+        description="Sizes, durations, tasks, insertions, teaching outcomes and eq. 15 window "
+        "labels of each split, from its manifest and files. A split whose files are not on disk "
+        "(published checksums only) reports what its manifest records. pick-place-v1 is one "
+        "folder, described as its single split 'all'.",
+    )
+    desc.add_argument("name", help="dataset name, e.g. insertion-v1 or pick-place-v1")
+    desc.add_argument(
+        "--split",
+        action="append",
+        choices=("train", "val", "test"),
+        help="repeatable; default: every split present (not for pick-place-v1)",
+    )
+    desc.add_argument(
+        "--data", default=None, help="dataset or split folder (default datasets/NAME)"
+    )
+    desc.add_argument("--json", action="store_true", help="print JSON (a list, one per split)")
+    desc.add_argument("--no-progress", action="store_true", help="no progress bar")
+    desc.set_defaults(func=run_describe)
 
 
 def run_generate(args: argparse.Namespace) -> int:
@@ -180,3 +202,44 @@ def _verify_pick_place(args: argparse.Namespace) -> int:
         print(f"  {problem}")
     print(f"{folder}: {'OK' if not problems else 'FAILED'} ({len(problems)} problems)")
     return 1 if problems else 0
+
+
+def run_describe(args: argparse.Namespace) -> int:
+    import json
+    from pathlib import Path
+
+    from segdmp._paths import datasets_dir
+    from segdmp.cli import CommandError
+    from segdmp.data import DemonstrationError
+    from segdmp.datasets import DatasetError, describe_split, get_recipe
+    from segdmp.datasets._describe import format_split_description
+
+    root = Path(args.data) if args.data else datasets_dir() / args.name
+    if args.name == "pick-place-v1":
+        if args.split:
+            raise CommandError("pick-place-v1 is one folder of 11 demonstrations: no --split")
+        folders = [root]
+    else:
+        try:
+            recipe = get_recipe(args.name)
+        except ValueError as err:
+            raise CommandError(str(err)) from err
+        if args.split:
+            folders = [root / split for split in args.split]
+        elif (root / "manifest.json").is_file():  # --data points at one split folder
+            folders = [root]
+        else:
+            folders = [root / s for s in recipe.splits if (root / s / "manifest.json").is_file()]
+        if not folders:
+            raise CommandError(f"{root}: no split with a manifest.json; nothing to describe")
+    descriptions = []
+    for folder in folders:
+        try:
+            descriptions.append(describe_split(folder, progress=not args.no_progress))
+        except (DatasetError, DemonstrationError) as err:
+            raise CommandError(str(err)) from err
+    if args.json:
+        print(json.dumps(descriptions, indent=1))
+    else:
+        print("\n\n".join(format_split_description(d) for d in descriptions))
+    return 0

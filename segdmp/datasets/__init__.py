@@ -4,12 +4,14 @@ A dataset (e.g. ``insertion-v1``) is made by the simulated cell (:func:`segdmp.s
 a :class:`DatasetRecipe` (tasks, proportions, demonstrator seeds and goal-pose cells per split),
 one ``.npz`` file per demonstration (:meth:`segdmp.data.Demonstration.save`) and a
 ``manifest.json`` per split with a sha256 per file. ``segdmp dataset generate`` and
-``segdmp dataset verify`` are the command-line faces of :func:`generate` and :func:`verify`.
+``segdmp dataset verify`` are the command-line faces of :func:`generate` and :func:`verify`;
+``segdmp dataset describe`` prints :func:`describe_split`, the measured facts of the datasheet.
 
 :func:`synthetic_teach` is a physics-free stand-in with the same interface, for tests and quick
 experiments; its data are labelled ``"generator": "synthetic"``.
 """
 
+from segdmp.datasets._describe import describe_split
 from segdmp.datasets._generate import GenerationReport, generate, split_folder
 from segdmp.datasets._load import SplitFiles, load, load_folder, resolve_split_folder
 from segdmp.datasets._manifest import (
@@ -57,6 +59,7 @@ __all__ = [
     "SplitRecipe",
     "VerifyReport",
     "demonstration_spec",
+    "describe_split",
     "file_sha256",
     "generate",
     "get_recipe",

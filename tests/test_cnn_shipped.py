@@ -1,10 +1,10 @@
 """The shipped CNN weights on the shipped test split: Table I, measured here.
 
-The weights were trained with ``segdmp cnn train --dataset insertion-v1 --seed 0 --threads 1
---max-minutes 20`` on the published train split. At the paper's criterion
-(|predicted and true| / |true| > 0.5) they score recall 0.833 and precision 0.833 on the 58 test
-demonstrations (the paper: 0.947 / 0.887; the kit's target, 0.95 / 0.90, is not reached yet).
-These tests pin what the weights do, so a change that makes detection worse fails.
+The weights were trained with ``segdmp cnn train --dataset insertion-v1 --seed 0 --threads 1``
+on the published train split (19.6 min on one core). At the paper's criterion
+(|predicted and true| / |true| > 0.5) they score recall 0.976 and precision 0.976 on the 58 test
+demonstrations (the paper: 0.947 / 0.887). These tests hold the weights to the kit's targets,
+recall >= 0.95 and precision >= 0.90, and to the metrics stored beside them.
 """
 
 from __future__ import annotations
@@ -56,8 +56,8 @@ def test_table_one_on_the_test_split(shipped, test_scores):
         test_scores.fp,
         test_scores.fn,
     )
-    assert test_scores.recall >= 0.83, test_scores.table()
-    assert test_scores.precision >= 0.83, test_scores.table()
+    assert test_scores.recall >= 0.95, test_scores.table()
+    assert test_scores.precision >= 0.90, test_scores.table()
 
 
 def test_evaluate_command_prints_the_same_scores(test_scores):

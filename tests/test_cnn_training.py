@@ -62,7 +62,9 @@ def test_normalisation_statistics(train_demos):
 
 
 def test_training_is_deterministic_and_learns(train_demos, val_demos):
-    config = cnn.TrainingConfig(seed=3, max_epochs=2, patience=2, threads=1, **TINY)
+    config = cnn.TrainingConfig(
+        seed=3, max_epochs=2, patience=2, threads=1, learning_rate=3e-3, **TINY
+    )
     before = torch.get_num_threads()
     first = cnn.train_detector(train_demos, val_demos, config, progress=False)
     assert torch.get_num_threads() == before  # the thread setting is restored
@@ -83,12 +85,67 @@ def test_training_is_deterministic_and_learns(train_demos, val_demos):
 def test_early_stopping_keeps_the_best_epoch(train_demos, val_demos):
     config = cnn.TrainingConfig(seed=0, max_epochs=6, patience=1, learning_rate=0.05, **TINY)
     result = cnn.train_detector(train_demos, val_demos, config, progress=False)
-    losses = [h["val_loss"] for h in result.history]
-    assert result.best_epoch == int(np.argmin(losses)) + 1
+    keys = [(h["val_f1"], h["val_iou_f1"], -h["val_loss"]) for h in result.history]
+    assert result.best_epoch == max(range(len(keys)), key=keys.__getitem__) + 1
     if result.stopped_because == "early_stopping":
-        assert len(losses) == result.best_epoch + 1
-    val_loss, _ = cnn.validation_report(result.model, val_demos)
-    assert val_loss == pytest.approx(min(losses), rel=1e-5)
+        assert len(keys) == result.best_epoch + 1
+    # the returned network is the best epoch's: its validation report is that epoch's
+    val_loss, scores = cnn.validation_report(result.model, val_demos)
+    best = result.history[result.best_epoch - 1]
+    assert val_loss == pytest.approx(best["val_loss"], rel=1e-5)
+    assert cnn.selection_key(scores, val_loss)[:2] == (best["val_f1"], best["val_iou_f1"])
+
+
+_SCORES = dict(
+    tp=0,
+    fp=0,
+    fn=0,
+    recall=0.0,
+    precision=0.0,
+    recall_ci=(0.0, 0.0),
+    precision_ci=(0.0, 0.0),
+    iou_tp=0,
+    iou_fp=0,
+    iou_fn=0,
+    iou_recall=0.0,
+    iou_precision=0.0,
+    start_error_s=0.0,
+    end_error_s=0.0,
+    median_start_error_s=0.0,
+    median_end_error_s=0.0,
+    n_demonstrations=1,
+    n_true=1,
+)
+
+
+def test_selection_prefers_detections_over_loss():
+    def scores(recall, precision, iou):
+        return cnn.DetectionScores(
+            **{
+                **_SCORES,
+                "recall": recall,
+                "precision": precision,
+                "iou_recall": iou,
+                "iou_precision": iou,
+            }
+        )
+
+    perfect_but_lossy = cnn.selection_key(scores(1.0, 1.0, 0.8), val_loss=0.05)
+    low_loss_late_starts = cnn.selection_key(scores(0.82, 0.82, 0.8), val_loss=0.02)
+    assert perfect_but_lossy > low_loss_late_starts
+    # equal detections: the better IoU, then the lower loss wins
+    assert cnn.selection_key(scores(1, 1, 0.9), 0.05) > cnn.selection_key(scores(1, 1, 0.8), 0.01)
+    assert cnn.selection_key(scores(1, 1, 0.9), 0.01) > cnn.selection_key(scores(1, 1, 0.9), 0.05)
+    # nothing to detect and nothing detected scores 0, not nan
+    assert cnn.selection_key(scores(float("nan"), float("nan"), float("nan")), 0.1)[0] == 0.0
+
+
+def test_cosine_learning_rate_decays_to_zero():
+    config = cnn.TrainingConfig(learning_rate=1e-3, max_epochs=4, steps_per_epoch=10)
+    rates = [cnn.cosine_learning_rate(config, step) for step in range(41)]
+    assert rates[0] == pytest.approx(1e-3) and rates[20] == pytest.approx(5e-4)
+    assert rates[40] == pytest.approx(0.0, abs=1e-18)
+    assert np.all(np.diff(rates) <= 0)
 
 
 def test_training_needs_both_classes(val_demos):

@@ -68,6 +68,32 @@ def test_force_coupling_is_eq_13_and_14(cartesian):
         Runner(cartesian.position, force_coupling=coupling)
 
 
+def test_force_coupling_acts_only_in_its_window(cartesian):
+    coupling = ForceCoupling(gain_m_per_N=1e-3, gain_rad_per_Nm=0.0, start_s=0.02, end_s=0.03)
+    plain = cartesian.runner()
+    coupled = cartesian.runner(force_coupling=coupling)
+    force = np.array([0.0, 0.0, 10.0])
+    offsets = []
+    for _ in range(5):  # t = 0.008 ... 0.040 s
+        a, b = plain.step(0.008), coupled.step(0.008, force_N=force)
+        offsets.append(float(np.linalg.norm(b.position - a.position)))
+    np.testing.assert_allclose(offsets, [0.0, 0.0, 0.01, 0.0, 0.0], atol=1e-12)
+    assert coupling.active(0.02) and coupling.active(0.03) and not coupling.active(0.031)
+
+
+@pytest.mark.parametrize(
+    "kwargs, problem",
+    [
+        ({"gain_m_per_N": -1.0}, "gain_m_per_N"),
+        ({"gain_rad_per_Nm": float("nan")}, "gain_rad_per_Nm"),
+        ({"start_s": 2.0, "end_s": 1.0}, "ends before it starts"),
+    ],
+)
+def test_force_coupling_rejects_bad_parameters(kwargs, problem):
+    with pytest.raises(ValueError, match=problem):
+        ForceCoupling(**kwargs)
+
+
 def _straight_line():
     t = np.linspace(0.0, 3.0, 376)
     s = t / 3.0

@@ -120,5 +120,10 @@ def test_insertion_path_error():
     # Executed points between demonstrated samples are measured to the polyline, not the points.
     coarse = path[::7]  # keeps both ends (indices 0, 7, ..., 49)
     assert insertion_path_error_m(path, coarse, (0, 0, 0)) < 1e-12
+    # A phase window cut a tick early or late runs past the ends: not a path error...
+    longer = np.vstack([[[0.0, 0.0, 0.051]], path, [[0.0, 0.0, -0.001]]])
+    assert insertion_path_error_m(longer, path, (0, 0, 0)) < 1e-12
+    # ...but a path beside the demonstrated one still is, overhang or not.
+    assert insertion_path_error_m(longer + [0.0005, 0, 0], path, (0, 0, 0)) == pytest.approx(0.0005)
     with pytest.raises(ValueError, match="needs executed points"):
         insertion_path_error_m(np.zeros((0, 3)), path, (0, 0, 0))

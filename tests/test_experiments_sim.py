@@ -49,6 +49,19 @@ def test_segmented_keeps_the_insertion_where_regular_does_not(generalization):
     )
 
 
+def test_shipped_sweep_is_what_the_code_computes(generalization):
+    # notebook 05 loads the shipped Experiment 2 sweep; its rows at the offsets measured here
+    # must be exactly what run_generalization gives today (regenerate it when the cell changes)
+    from segdmp._paths import assets_dir
+
+    shipped = json.loads((assets_dir() / "results" / "generalization-usb.json").read_text())
+    by = {(r["method"], r["axis"], r["offset_mm"]): r for r in shipped}
+    _, records = generalization
+    for record in records:
+        row = record.to_dict()
+        assert by[(row["method"], row["axis"], row["offset_mm"])] == row
+
+
 @pytest.mark.slow
 def test_pipeline_command_prints_a_summary(tmp_path):
     out = tmp_path / "pipeline"

@@ -9,6 +9,7 @@ import pytest
 
 from segdmp import sim
 from segdmp.data import Demonstration, Phase  # noqa: E402
+from segdmp.dmp import ForceCoupling  # noqa: E402
 from segdmp.sim import _robot  # noqa: E402
 from segdmp.sim._admittance import Admittance, AdmittanceParameters  # noqa: E402
 from segdmp.sim._cell import Cell  # noqa: E402
@@ -122,6 +123,51 @@ def test_human_force_and_ft_agree_in_free_space(usb_demo):
     assert np.sqrt(np.mean(error**2)) < 0.5  # noise 0.1 N x 3 plus the tool's inertia
 
 
+def test_no_force_spike_when_the_gripper_closes_or_opens(usb_demo):
+    # the hand's velocity is taken at one compliance centre: the centre's jump from the TCP to
+    # the part's tip at the grasp (and back at the release) once gave 30-100 N kicks
+    d = usb_demo
+    force = np.linalg.norm(d.force_N, axis=1)
+    for time_s, _ in sim.gripper_events_of(d):
+        k = int(round(time_s * 125))
+        around = force[k : k + 75]
+        assert around.max() < 8.0, (time_s, around.max())
+        assert np.linalg.norm(d.human_force_N[k : k + 75], axis=1).max() < 8.0
+
+
+def test_detent_profile_resists_then_clicks():
+    detent = sim.Detent(crest_depth_m=0.010, peak_force_N=3.0, width_m=0.001)
+    assert detent.resistance_N(0.0085) == 0.0
+    assert detent.resistance_N(0.0095) == pytest.approx(1.5)
+    assert detent.resistance_N(0.010) == pytest.approx(3.0)
+    assert detent.resistance_N(0.0101) == 0.0 and detent.pull_in_N(0.0101) > 0.0
+    assert detent.pull_in_N(0.0106) == 0.0
+    # pushed through the ramp the sticking spring saturates at the resistance...
+    anchor, force = None, 0.0
+    for depth in np.linspace(0.0088, 0.0098, 200):
+        force, anchor = detent.step(depth, anchor)
+    assert force == pytest.approx(detent.resistance_N(0.0098))
+    # ...and backing off 0.1 mm relaxes it: a released part is held, never pushed out
+    back, _ = detent.step(0.0098 - 0.0001, anchor)
+    assert 0.0 < back < force - 0.4
+    relaxed, _ = detent.step(0.0098 - 0.001, anchor)
+    assert relaxed <= 0.0
+    with pytest.raises(ValueError, match="crest_depth_m > width_m"):
+        sim.Detent(crest_depth_m=0.001, peak_force_N=3.0, width_m=0.002)
+
+
+def test_usb_plug_clicks_in(usb_demo):
+    d = usb_demo
+    detent = sim.workpiece("usb").detent
+    assert d.metadata["workpiece"]["detent"]["peak_force_N"] == detent.peak_force_N
+    # the human feels the latch: the hand pushes harder in the ramp than in the free bore
+    ((start, end),) = d.insertion_intervals.tolist()
+    push = -d.human_force_N[start:end, 2]
+    depth = d.position_m[start, 2] - d.position_m[start:end, 2]
+    assert push.max() > detent.peak_force_N
+    assert np.median(push[depth < 0.004]) < 0.5 * detent.peak_force_N
+
+
 def test_same_seed_same_recording_bit_for_bit(usb_demo):
     again = sim.teach("usb", seed=0)
     assert again.equals(usb_demo)
@@ -145,23 +191,23 @@ def test_replay_of_own_demonstration_succeeds(usb_replay):
 
 
 def test_force_control_with_zero_gains_is_position_control(usb_demo, usb_replay):
-    zero = sim.replay(usb_demo, force_control=sim.ForceControl(K_F=0.0, K_M=0.0))
+    zero = sim.replay(usb_demo, force_control=ForceCoupling(gain_m_per_N=0.0, gain_rad_per_Nm=0.0))
     # same samples bit for bit; only the metadata records the (zero) controller
     same_meta = zero.recording.replace(metadata=usb_replay.recording.metadata)
     assert same_meta.equals(usb_replay.recording)
 
 
 def test_force_control_replay_succeeds(usb_demo):
-    outcome = sim.replay(usb_demo, force_control=sim.ForceControl())
+    outcome = sim.replay(usb_demo, force_control=ForceCoupling())
     assert outcome.success, outcome.to_dict()
 
 
-def test_replay_accepts_the_dmp_force_coupling(usb_demo):
-    from segdmp.dmp import ForceCoupling
-
-    coupling = ForceCoupling(gain_m_per_N=5e-5, gain_rad_per_Nm=2e-4)
-    outcome = sim.replay(usb_demo, force_control=coupling)
-    assert outcome.success, outcome.to_dict()
+def test_force_control_outside_its_window_is_position_control(usb_demo, usb_replay):
+    # a window after the trajectory ends: the controller never acts
+    late = ForceCoupling(start_s=float(usb_demo.t_s[-1]) + 10.0)
+    outcome = sim.replay(usb_demo, force_control=late)
+    same_meta = outcome.recording.replace(metadata=usb_replay.recording.metadata)
+    assert same_meta.equals(usb_replay.recording)
 
 
 def test_execute_runs_a_dmp_pose_trajectory_like_a_replay(usb_demo, usb_replay):
@@ -243,9 +289,11 @@ def test_cli_teach_and_replay(tmp_path, capsys):
 
 
 _KNOWN_JAM = pytest.mark.xfail(
-    reason="ring seed 1: the exact, stiff replay jams at the bore entry (0.03 mm of tracking "
-    "drift at first contact); the paper reports this sensitivity for its metal ring",
-    strict=False,
+    reason="ring seed 1: the demonstration itself stuck at the bore entry (0.25 mm off-axis at "
+    "1.4 mm depth, 5 N) and the human's compliance freed it; the stiff replay of that recorded "
+    "path jams there, with or without the force controller. The paper reports this sensitivity "
+    "for its metal ring",
+    strict=True,
 )
 _MATRIX = [
     pytest.param(task, seed, marks=_KNOWN_JAM) if (task, seed) == ("ring", 1) else (task, seed)

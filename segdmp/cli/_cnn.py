@@ -21,7 +21,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     train.add_argument("--out", default=None, help="weights file (default assets/cnn/DATASET.pt)")
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's)")
-    train.add_argument("--max-minutes", type=float, default=25.0, help="time budget (default 25)")
+    train.add_argument(
+        "--max-minutes", type=float, default=None, help="time budget (default: TrainingConfig's)"
+    )
     train.add_argument("--max-epochs", type=int, default=None)
     train.add_argument("--steps-per-epoch", type=int, default=None)
     train.add_argument("--patience", type=int, default=None)
@@ -113,12 +115,11 @@ def _train(args: argparse.Namespace) -> int:
             ("max_epochs", args.max_epochs),
             ("steps_per_epoch", args.steps_per_epoch),
             ("patience", args.patience),
+            ("max_minutes", args.max_minutes),
         )
         if value is not None
     }
-    config = TrainingConfig(
-        seed=args.seed, threads=args.threads, max_minutes=args.max_minutes, **overrides
-    )
+    config = TrainingConfig(seed=args.seed, threads=args.threads, **overrides)
     result = train_detector(train_demos, val_demos, config, progress=not args.no_progress)
     baseline = fit_force_threshold(train_demos)
     progress = not args.no_progress

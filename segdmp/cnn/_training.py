@@ -11,10 +11,18 @@
   error of (start, end) on the positive windows only. Both heads are trained together from the
   start (the paper trains the classification first; one joint stage is simpler and the heads
   have separate blocks).
-- Adam; after every epoch of ``steps_per_epoch`` batches the validation loss (same loss, every
-  labelled window of every validation demonstration, the two classes weighted equally, computed
-  with the whole-demonstration pass) decides early stopping: training stops after ``patience``
-  epochs without improvement, or at the time budget, and the best epoch's weights are returned.
+- Adam with a cosine learning-rate decay from ``learning_rate`` to zero over ``max_epochs``
+  epochs of ``steps_per_epoch`` batches (per batch), so the last epochs take small steps and
+  the network settles instead of jumping between epochs.
+- Model selection on the validation demonstrations after every epoch, with the
+  whole-demonstration pass the deployed detector uses: the epoch with the best detection F1 by
+  the paper's rule, ties broken by the F1 at IoU >= 0.5 and then by the lower validation loss
+  (the same loss, every labelled window, the two classes weighted equally). Selecting on the
+  loss alone kept an epoch whose windows scored well but whose merged insertions started late
+  (validation recall 0.82 where neighbouring epochs had 1.0): the loss is mostly the
+  classification term, the detections are what the network is for. Training stops after
+  ``patience`` epochs without a better epoch, at ``max_epochs``, or at the time budget, and the
+  best epoch's weights are returned.
 - Deterministic: the seed fixes initialisation and sampling; torch's deterministic algorithms are
   switched on and the thread count is set for the run (both restored afterwards).
 """
@@ -44,6 +52,8 @@ __all__ = [
     "WindowSet",
     "signal_statistics",
     "validation_report",
+    "selection_key",
+    "cosine_learning_rate",
     "train_detector",
 ]
 
@@ -59,9 +69,9 @@ class TrainingConfig:
     learning_rate: float = 1e-3
     localisation_weight: float = 1.0
     steps_per_epoch: int = 250
-    max_epochs: int = 30
-    patience: int = 4
-    max_minutes: float | None = 25.0
+    max_epochs: int = 20
+    patience: int = 8
+    max_minutes: float | None = 30.0
     threads: int | None = None
 
     def __post_init__(self) -> None:
@@ -146,7 +156,8 @@ class TrainingResult:
     model : InsertionCNN
         In eval mode, with the best epoch's weights and the normalisation set.
     history : list of dict
-        Per epoch: ``epoch``, ``train_loss``, ``val_loss``, ``val_recall``, ``val_precision``.
+        Per epoch: ``epoch``, ``learning_rate`` (at the epoch's start), ``train_loss``,
+        ``val_loss``, ``val_recall``, ``val_precision``, ``val_f1``, ``val_iou_f1``.
     best_epoch : int
     elapsed_s : float
     stopped_because : str
@@ -195,6 +206,27 @@ def validation_report(
     return loss, score_detections(predicted, truth)
 
 
+def _f1(recall: float, precision: float) -> float:
+    if not (recall + precision > 0):  # also nan: no true and no predicted insertion
+        return 0.0
+    return 2.0 * recall * precision / (recall + precision)
+
+
+def selection_key(scores: DetectionScores, val_loss: float) -> tuple[float, float, float]:
+    """Larger is better: (paper-rule F1, IoU F1, -validation loss), compared in that order."""
+    return (
+        _f1(scores.recall, scores.precision),
+        _f1(scores.iou_recall, scores.iou_precision),
+        -val_loss,
+    )
+
+
+def cosine_learning_rate(config: TrainingConfig, step: int) -> float:
+    """``lr (1 + cos(pi step / total)) / 2`` with ``total = max_epochs * steps_per_epoch``."""
+    total = config.max_epochs * config.steps_per_epoch
+    return 0.5 * config.learning_rate * (1.0 + math.cos(math.pi * min(step, total) / total))
+
+
 @contextlib.contextmanager
 def _torch_settings(threads: int | None) -> Iterator[None]:
     old_threads = torch.get_num_threads()
@@ -238,7 +270,9 @@ def train_detector(
         optimiser = torch.optim.Adam(model.parameters(), lr=config.learning_rate)
         half = config.batch_size // 2
         history: list[dict] = []
-        best_loss, best_epoch, best_state = math.inf, 0, copy.deepcopy(model.state_dict())
+        best_key, best_epoch = (-math.inf,) * 3, 0
+        best_state = copy.deepcopy(model.state_dict())
+        step = 0
         stopped = "max_epochs"
         start = time.perf_counter()
         bar = None
@@ -250,7 +284,11 @@ def train_detector(
             for epoch in range(1, config.max_epochs + 1):
                 model.train()
                 running = 0.0
+                epoch_lr = cosine_learning_rate(config, step)
                 for _ in range(config.steps_per_epoch):
+                    for group in optimiser.param_groups:
+                        group["lr"] = cosine_learning_rate(config, step)
+                    step += 1
                     pick_pos = torch.randint(len(windows.positives), (half,), generator=generator)
                     pick_neg = torch.randint(len(windows.negatives), (half,), generator=generator)
                     rows = np.concatenate(
@@ -267,19 +305,23 @@ def train_detector(
                         bar.update(1)
                 model.eval()
                 val_loss, scores = validation_report(model, val_demos, config.localisation_weight)
+                key = selection_key(scores, val_loss)
                 history.append(
                     {
                         "epoch": epoch,
+                        "learning_rate": epoch_lr,
                         "train_loss": running / config.steps_per_epoch,
                         "val_loss": val_loss,
                         "val_recall": scores.recall,
                         "val_precision": scores.precision,
+                        "val_f1": key[0],
+                        "val_iou_f1": key[1],
                     }
                 )
                 if bar is not None:
-                    bar.set_postfix(val_loss=f"{val_loss:.3f}", recall=f"{scores.recall:.2f}")
-                if val_loss < best_loss:
-                    best_loss, best_epoch = val_loss, epoch
+                    bar.set_postfix(val_loss=f"{val_loss:.3f}", f1=f"{key[0]:.2f}")
+                if key > best_key:
+                    best_key, best_epoch = key, epoch
                     best_state = copy.deepcopy(model.state_dict())
                 elif epoch - best_epoch >= config.patience:
                     stopped = "early_stopping"

@@ -159,24 +159,65 @@ class ForceCoupling:
     applied through the exponential map, ``q_SP = exp(K_M q M q^-1) q_DMP``, so the setpoint
     stays a unit quaternion (to first order the two agree).
 
+    The same object drives a :class:`segdmp.dmp.Runner` and the simulated cell
+    (:func:`segdmp.sim.execute`, which low-passes the wrench at 20 Hz first).
+
     Parameters
     ----------
     gain_m_per_N : float
-        ``K_F``, metres of setpoint offset per newton (compliance); default 0.05 mm/N. With the
-        simulated UR5's ~6 kN/m TCP stiffness the loop gain is ``K_F * 6000``: keep it below ~0.5.
+        ``K_F``, metres of setpoint offset per newton (compliance); default 0.05 mm/N. In
+        contact the setpoint loop closes through the arm's stiffness: with the simulated UR5's
+        ~4.5-6 kN/m at the TCP its gain is ``K_F * 6000``; keep it below ~0.5.
     gain_rad_per_Nm : float
-        ``K_M``, radians per newton metre; default 0.002 rad/(N m) (the same defaults as
-        :class:`segdmp.sim.ForceControl`; the paper tuned its gains empirically).
+        ``K_M``, radians per newton metre; default 2e-4 rad/(N m). The loop gain is
+        ``K_M * ~2000 N m/rad`` (the executing wrist); keep it below ~2.5e-4, above that the
+        wrist oscillates in contact. (The paper tuned its gains empirically.)
+    start_s, end_s : float or None
+        Apply the controller only in this time window of the trajectory (e.g. the insertion
+        segment); None means from the start / to the end.
     """
 
     gain_m_per_N: float = 5e-5
-    gain_rad_per_Nm: float = 2e-3
+    gain_rad_per_Nm: float = 2e-4
+    start_s: float | None = None
+    end_s: float | None = None
 
-    def setpoint(self, position_m, quaternion_wxyz, force_N, torque_Nm):
-        """``(y_SP, q_SP)`` for a DMP pose and a tool-frame wrench."""
+    def __post_init__(self) -> None:
+        for name in ("gain_m_per_N", "gain_rad_per_Nm"):
+            value = getattr(self, name)
+            if not np.isfinite(value) or value < 0:
+                raise check.DMPInputError(
+                    f"ForceCoupling.{name} must be finite and >= 0, got {value}"
+                )
+        for name in ("start_s", "end_s"):
+            value = getattr(self, name)
+            if value is not None and not np.isfinite(value):
+                raise check.DMPInputError(f"ForceCoupling.{name} must be finite, got {value}")
+        if self.start_s is not None and self.end_s is not None and self.end_s < self.start_s:
+            raise check.DMPInputError(
+                f"ForceCoupling window ends before it starts: {self.start_s} > {self.end_s}"
+            )
+
+    def active(self, t_s: float) -> bool:
+        """Is the controller on at trajectory time ``t_s``?"""
+        return (self.start_s is None or t_s >= self.start_s) and (
+            self.end_s is None or t_s <= self.end_s
+        )
+
+    def offset(self, quaternion_wxyz, force_N, torque_Nm) -> tuple[np.ndarray, np.ndarray]:
+        """The controller's correction for a tool-frame wrench at orientation ``q``:
+        ``(K_F q F q^-1, exp(K_M q M q^-1))``, a base-frame shift (m) and a unit turn
+        quaternion to put in front of the setpoint's orientation."""
         f = check.vector(force_N, 3, "force_N")
         m = check.vector(torque_Nm, 3, "torque_Nm")
         q = np.asarray(quaternion_wxyz, dtype=np.float64)
-        y_sp = np.asarray(position_m) + self.gain_m_per_N * quat.rotate(q, f)
-        q_sp = quat.multiply(quat.exp(self.gain_rad_per_Nm * quat.rotate(q, m)), q)
-        return y_sp, q_sp
+        return self.gain_m_per_N * quat.rotate(q, f), quat.exp(
+            self.gain_rad_per_Nm * quat.rotate(q, m)
+        )
+
+    def setpoint(self, position_m, quaternion_wxyz, force_N, torque_Nm):
+        """``(y_SP, q_SP)`` for a DMP pose and a tool-frame wrench (the time window is the
+        caller's: see :meth:`active`)."""
+        shift, turn = self.offset(quaternion_wxyz, force_N, torque_Nm)
+        q = np.asarray(quaternion_wxyz, dtype=np.float64)
+        return np.asarray(position_m) + shift, quat.multiply(turn, q)

@@ -142,7 +142,7 @@ class Runner:
             np.array([self.t_s]), self.y[None, :], self.v[None, :], phase, rate
         )
         position, q = pose.positions[0].copy(), pose.quaternions[0].copy()
-        if self._force is not None:
+        if self._force is not None and self._force.active(self.t_s):
             position, q = self._force.setpoint(
                 position,
                 q,

@@ -19,6 +19,7 @@ import numpy as np
 
 from segdmp._atomic import atomic_write_bytes, atomic_write_text
 from segdmp.data import Demonstration
+from segdmp.dmp import ForceCoupling
 from segdmp.experiments._generalization import execute_primitive
 from segdmp.experiments._task_primitive import DEFAULT_SPEED_FACTORS, learn_segmented
 from segdmp.segment import PHASE_NAMES, TaskSegmentation, ground_truth_detector, segment_task
@@ -215,7 +216,7 @@ def run_pipeline(
     control = None
     if force_control:
         start_s, end_s = primitive.phase_windows_s(speed_factors)["insertion"]
-        control = sim.ForceControl(start_s=start_s, end_s=end_s)
+        control = ForceCoupling(start_s=start_s, end_s=end_s)
     outcome, error, _ = timed(
         "execute",
         execute_primitive,

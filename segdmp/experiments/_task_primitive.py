@@ -200,7 +200,11 @@ def insertion_path_error_m(
 
     The demonstrated path is translated by ``offset_m`` (and turned by ``yaw_rad`` about the
     vertical through its last point); the error is the one-sided Hausdorff distance
-    ``max_i min_j d(e_i, segment_j)`` from each executed point to the demonstrated polyline.
+    ``max_i min_j d(e_i, segment_j)`` from each executed point to the demonstrated polyline,
+    over the executed points that lie alongside it. Points beyond either end of the polyline
+    (the executed phase window starting or ending a tick before or after the demonstrated
+    one, at up to 70 mm/s) are left out: they measure where the windows were cut, not how far
+    the path strays. When every point lies beyond an end, all are used.
     """
     executed = np.asarray(executed_m, dtype=float).reshape(-1, 3)
     demo_path = np.asarray(demonstrated_m, dtype=float).reshape(-1, 3)
@@ -212,8 +216,16 @@ def insertion_path_error_m(
     a, b = moved[:-1], moved[1:]
     ab = b - a
     length2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-30)
-    # Closest point on every segment for every executed point: (E, S) parameters in [0, 1].
-    u = np.clip(np.einsum("eij,ij->ei", executed[:, None, :] - a[None], ab) / length2, 0.0, 1.0)
+    # Closest point on every segment for every executed point: (E, S) parameters.
+    raw = np.einsum("eij,ij->ei", executed[:, None, :] - a[None], ab) / length2
+    u = np.clip(raw, 0.0, 1.0)
     closest = a[None] + u[..., None] * ab[None]
-    distance = np.linalg.norm(executed[:, None, :] - closest, axis=2).min(axis=1)
-    return float(distance.max())
+    distances = np.linalg.norm(executed[:, None, :] - closest, axis=2)
+    nearest = distances.argmin(axis=1)
+    distance = distances[np.arange(len(executed)), nearest]
+    rows = np.arange(len(executed))
+    beyond = ((nearest == 0) & (raw[rows, 0] < 0.0)) | (
+        (nearest == len(ab) - 1) & (raw[rows, len(ab) - 1] > 1.0)
+    )
+    alongside = distance[~beyond]
+    return float(alongside.max() if alongside.size else distance.max())

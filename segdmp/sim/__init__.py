@@ -15,12 +15,18 @@ Quaternions are ``[w, x, y, z]``; pybullet's ``[x, y, z, w]`` never leaves this 
 """
 
 from segdmp.sim._cell import Cell, GraspModel
-from segdmp.sim._execute import ForceControl, execute, gripper_events_of, replay
+from segdmp.sim._execute import execute, gripper_events_of, replay
 from segdmp.sim._outcome import FAILURES, ExecutionOutcome
 from segdmp.sim._render import render_still
 from segdmp.sim._sensor import SensorModel
 from segdmp.sim._teach import DemonstratorStyle, teach
-from segdmp.sim._workpieces import WORKPIECES, Workpiece, workpiece, write_workpiece_urdfs
+from segdmp.sim._workpieces import (
+    WORKPIECES,
+    Detent,
+    Workpiece,
+    workpiece,
+    write_workpiece_urdfs,
+)
 
 TASKS: tuple[str, ...] = tuple(WORKPIECES)
 """Every task ``segdmp teach --task`` accepts: each workpiece, then pick-place and put-down."""
@@ -31,9 +37,9 @@ __all__ = [
     "Cell",
     "DemonstratorStyle",
     "ExecutionOutcome",
-    "ForceControl",
     "GraspModel",
     "SensorModel",
+    "Detent",
     "Workpiece",
     "WORKPIECES",
     "execute",

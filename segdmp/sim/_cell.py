@@ -177,6 +177,7 @@ class Cell:
         self._apply_torque = functools.partial(p.applyExternalTorque, physicsClientId=cid)
         self._step_simulation = functools.partial(p.stepSimulation, physicsClientId=cid)
         self._contacts = functools.partial(p.getContactPoints, physicsClientId=cid)
+        self._base_pose = functools.partial(p.getBasePositionAndOrientation, physicsClientId=cid)
         c.setTimeStep(1.0 / self.physics_hz)
         c.setGravity(0.0, 0.0, -GRAVITY_MPS2)
         c.setPhysicsEngineParameter(numSolverIterations=50, deterministicOverlappingPairs=1)
@@ -254,6 +255,7 @@ class Cell:
         self.payload_in_sensor_m = None  # COM of a grasped part, sensor frame
         self.pending_grasp = False
         self.collision_pairs_disabled: list[tuple[int, int]] = []
+        self._detent_anchor: float | None = None  # depth of the snap fit's sticking spring
         self.time_s = 0.0
         self.tick = 0
         # let the part settle in its holder before anything is recorded
@@ -518,6 +520,34 @@ class Cell:
     def holding(self) -> bool:
         return self.grasp_constraint is not None
 
+    def _near_detent(self) -> bool:
+        """Can the snap fit act during this tick? (Checked once per tick: the part moves far
+        less than the 5 mm margin in 8 ms; outside, the force is zero and the sticking spring
+        is reset, exactly as stepping it would leave it.)"""
+        detent = self.piece.detent
+        if detent is None:
+            return False
+        pos, _ = self._base_pose(self.part)
+        depth = self.fixture_position_m[2] - pos[2]  # fixtures only turn about the vertical
+        if depth > detent.crest_depth_m - detent.width_m - 0.005:
+            return True
+        self._detent_anchor = None
+        return False
+
+    def _apply_detent(self) -> None:
+        """The snap fit's force on the part (see :class:`segdmp.sim.Detent`), while the part is
+        on the fixture's axis (within the chamfer)."""
+        pos, _ = self._base_pose(self.part)
+        rel = self.fixture_rotation.T @ (np.asarray(pos) - self.fixture_position_m)
+        piece = self.piece
+        if math.hypot(rel[0], rel[1]) > 0.5 * piece.clearance_m + piece.chamfer_m:
+            self._detent_anchor = None
+            return
+        force, self._detent_anchor = piece.detent.step(-rel[2], self._detent_anchor)
+        if force != 0.0:
+            # the fixture axis is the base z axis (fixtures only turn about the vertical)
+            self._apply_force(self.part, -1, [0.0, 0.0, force], list(pos), self.p.WORLD_FRAME)
+
     # -- stepping -------------------------------------------------------------------------------
     def step(
         self,
@@ -539,6 +569,7 @@ class Cell:
         gravity = np.asarray(
             c.calculateInverseDynamics(self.robot, [s[0] for s in states], [0.0] * 8, [0.0] * 8)[:6]
         )
+        near_detent = self._near_detent()
         for k in range(1, self.substeps + 1):
             if k > 1:
                 states = self._get_joint_states(self.robot, self.arm_joints)
@@ -559,6 +590,8 @@ class Cell:
                 self._apply_torque(
                     self.robot, self.tcp_link, list(external_torque_world), p.WORLD_FRAME
                 )
+            if near_detent:
+                self._apply_detent()
             self._step_simulation()
         self.q_ref = q_target
         self.qd_ref = qd_ff

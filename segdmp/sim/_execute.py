@@ -9,6 +9,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from segdmp.data import Demonstration, Phase
+from segdmp.dmp import ForceCoupling
 from segdmp.sim import _quat, _robot
 from segdmp.sim._cell import CONTROL_HZ, Cell, GraspModel
 from segdmp.sim._outcome import (
@@ -21,46 +22,6 @@ from segdmp.sim._recorder import Recorder
 from segdmp.sim._sensor import SensorModel
 
 SETTLE_S = 0.5
-
-
-@dataclasses.dataclass(frozen=True)
-class ForceControl:
-    """The force P-controller at the output of the DMP (paper eqs. 13-14).
-
-    ``y_SP = y_DMP + K_F q F q^-1`` and ``q_SP = q_DMP + K_M q M q^-1``: the measured,
-    gravity-compensated force F and torque M (tool frame) are rotated into the base frame by
-    the TCP orientation q and shift the set-points. The rotational update is applied on the
-    manifold, ``q_SP = exp(K_M R M) * q_DMP``, which equals eq. 14 to first order and keeps the
-    quaternion unit.
-
-    Parameters
-    ----------
-    K_F : float
-        Force gain, m/N (compliance of the set-point). In contact the set-point loop closes
-        through the arm's stiffness: its gain is ``K_F * ~4.5 kN/m``; keep it below ~0.5.
-    K_M : float
-        Torque gain, rad/(N m); the loop gain is ``K_M * ~2000 N m/rad`` (the wrist in
-        execution), so keep it below ~2.5e-4.
-    start_s, end_s : float or None
-        Apply the controller only in this time window of the trajectory (e.g. the insertion
-        segment); None means from the start / to the end.
-    """
-
-    K_F: float = 5e-5
-    K_M: float = 2e-4
-    start_s: float | None = None
-    end_s: float | None = None
-
-    def __post_init__(self) -> None:
-        for name in ("K_F", "K_M"):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value < 0:
-                raise ValueError(f"ForceControl.{name} must be finite and >= 0, got {value}")
-
-    def active(self, t_s: float) -> bool:
-        return (self.start_s is None or t_s >= self.start_s) and (
-            self.end_s is None or t_s <= self.end_s
-        )
 
 
 def _as_pose_trajectory(trajectory) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -151,7 +112,7 @@ def execute(
     task: str,
     goal_offset_m=(0.0, 0.0, 0.0),
     goal_yaw_rad: float = 0.0,
-    force_control: ForceControl | None = None,
+    force_control: ForceCoupling | None = None,
     physics_hz: int = 500,
     sensor: SensorModel | None = None,
     grasp: GraspModel | None = None,
@@ -172,10 +133,10 @@ def execute(
     goal_offset_m, goal_yaw_rad
         Where the goal fixture is (the trajectory is not changed: a shifted goal tests a
         primitive's generalization).
-    force_control : ForceControl or segdmp.dmp.ForceCoupling, optional
-        The paper's force P-controller (eqs. 13-14); None runs pure position control. Any
-        object with ``setpoint(position_m, quaternion_wxyz, force_N, torque_Nm)`` works; its
-        gains must keep ``K_F`` x 4.5 kN/m and ``K_M`` x 2000 N m/rad below ~0.5 or the
+    force_control : segdmp.dmp.ForceCoupling, optional
+        The paper's force P-controller (eqs. 13-14), on the 20 Hz low-passed wrench, while
+        ``force_control.active(t)`` on the trajectory's clock; None runs pure position control.
+        Its gains must keep ``K_F`` x 4.5 kN/m and ``K_M`` x 2000 N m/rad below ~0.5 or the
         set-point loop oscillates in contact.
     settle_s : float
         Time the last pose is held after the trajectory ends, before judging.
@@ -230,18 +191,12 @@ def _run(cell: Cell, t, pos, quat, events, force_control, settle_s) -> Execution
         twist = jac @ qd
         wrench = cell.read_wrench(r)
         target_p, target_r = pos[i], rotations[i]
-        if isinstance(force_control, ForceControl):
-            if force_control.active(t_k):
-                filtered += alpha * (wrench - filtered)
-                target_p = target_p + force_control.K_F * (r @ filtered[:3])
-                turn = _quat.from_rotation_vector(force_control.K_M * (r @ filtered[3:]))
-                target_r = _quat.to_matrix(turn) @ target_r
-        elif force_control is not None:  # e.g. segdmp.dmp.ForceCoupling
+        if force_control is not None and force_control.active(t_k):
+            # eqs. 13-14 with the measured orientation r, applied to the target pose
             filtered += alpha * (wrench - filtered)
-            target_p, target_q = force_control.setpoint(
-                target_p, _quat.from_matrix(r), filtered[:3], filtered[3:]
-            )
-            target_r = _quat.to_matrix(target_q) @ r.T @ target_r
+            shift, turn = force_control.offset(_quat.from_matrix(r), filtered[:3], filtered[3:])
+            target_p = target_p + shift
+            target_r = _quat.to_matrix(turn) @ target_r
         contact = cell.contact_force_N(cell.part, cell.fixture)
         peak_force = max(peak_force, contact)
         rel, _ = cell.part_in_fixture()
@@ -302,7 +257,7 @@ def replay(
     demo: Demonstration,
     goal_offset_m=None,
     goal_yaw_rad: float | None = None,
-    force_control: ForceControl | None = None,
+    force_control: ForceCoupling | None = None,
     **kwargs,
 ) -> ExecutionOutcome:
     """Replay a demonstration's recorded TCP path and gripper events (built on :func:`execute`).

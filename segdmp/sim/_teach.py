@@ -386,7 +386,7 @@ def _run_teaching(
     q_cmd, _ = cell.joint_state()
     p_cmd, r_cmd, _ = _robot.forward_kinematics(q_cmd)
     plan = human.plan()
-    prev_hand = None
+    prev_hand: tuple[np.ndarray, np.ndarray] | None = None  # last tick's hand pose
     insertion_start: int | None = None
     insertion_end: int | None = None
     peak_force, path = 0.0, []
@@ -411,10 +411,14 @@ def _run_teaching(
             centre_velocity = twist[:3] + _quat.cross(twist[3:], r @ centre_offset)
             hand_p, hand_r = human.hand_target()
             hand_centre = hand_p + hand_r @ centre_offset
-            hand_velocity = (
-                np.zeros(3) if prev_hand is None else (hand_centre - prev_hand) * CONTROL_HZ
-            )
-            prev_hand = hand_centre
+            # the hand's own motion, at this tick's centre: the centre jumps from the TCP to
+            # the part's tip at the grasp (and back at the release), which is no hand motion
+            if prev_hand is None:
+                hand_velocity = np.zeros(3)
+            else:
+                before = prev_hand[0] + prev_hand[1] @ centre_offset
+                hand_velocity = (hand_centre - before) * CONTROL_HZ
+            prev_hand = (hand_p, hand_r)
             force = HAND_STIFFNESS_NPM * (hand_centre - centre) + HAND_DAMPING_NSPM * (
                 hand_velocity - centre_velocity
             )

@@ -27,6 +27,19 @@ square peg is a clearance fit. The paper's PVC tube is its tightest fit; here th
 and the ring get 0.2 mm because at 0.1-0.15 mm their stiff, position-controlled replay jammed
 at the bore entry in some seeds even on the demonstrated path (0.1 mm of tracking drift is
 then more than the 0.05-0.075 mm per side; the real tube is round and slightly elastic).
+
+Snap fits (:class:`Detent`). Rigid boxes cannot flex, so a snap fit is a force on the part
+along the fixture axis. Before the crest the snap's springs resist like friction of a
+depth-dependent size, rising linearly to the peak over ``width_m`` (an elasto-plastic model:
+a 5 kN/m spring to an anchor that slides once the force reaches the limit, so a part at rest
+is held and a released part is never pushed out); past the crest they pull the part in with
+half the peak, falling to zero over ``width_m / 2``: the click. The ring clicks into the
+shaft's groove (crest 1 mm before it is seated, 2.5 N over 1.5 mm); the USB-A plug's latch
+springs catch 1.5 mm before it is seated (3 N over 1 mm). Both are softer than real parts (a
+USB 2.0 plug may take up to 35 N): with peaks of 6-8 N the part snapped onto the seat fast
+enough to make the teaching admittance loop bounce on it (30-50 N, the impact instability
+real admittance controllers show); at these values the click is felt and seen (a stall, then
+a jump in velocity) and contact stays below ~20 N. The pipe and the square peg have none.
 """
 
 from __future__ import annotations
@@ -42,7 +55,7 @@ from segdmp import quaternion
 from segdmp._atomic import atomic_write_text
 from segdmp._paths import assets_dir
 
-__all__ = ["Box", "Workpiece", "WORKPIECES", "workpiece", "write_workpiece_urdfs"]
+__all__ = ["Box", "Detent", "Workpiece", "WORKPIECES", "workpiece", "write_workpiece_urdfs"]
 
 WOOD = (0.76, 0.6, 0.42, 1.0)
 METAL = (0.7, 0.72, 0.75, 1.0)
@@ -59,6 +72,60 @@ class Box:
     position_m: tuple[float, float, float]
     quaternion_wxyz: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
     rgba: tuple[float, float, float, float] = PLATE
+
+
+@dataclasses.dataclass(frozen=True)
+class Detent:
+    """A snap fit: the force profile a part feels along the fixture axis (module docstring).
+
+    Parameters
+    ----------
+    crest_depth_m : float
+        Insertion depth of the crest (the part frame below the fixture frame), m.
+    peak_force_N : float
+        Resisting force at the crest, N.
+    width_m : float
+        Depth over which the resistance builds up before the crest, m.
+    """
+
+    crest_depth_m: float
+    peak_force_N: float
+    width_m: float
+    stiffness_Npm: float = 5000.0
+    """Stiffness of the sticking spring (the elasto-plastic friction model)."""
+
+    def __post_init__(self) -> None:
+        if not (self.crest_depth_m > self.width_m > 0 and self.peak_force_N > 0):
+            raise ValueError(
+                f"Detent needs crest_depth_m > width_m > 0 and peak_force_N > 0, got {self}"
+            )
+        if not self.stiffness_Npm > 0:
+            raise ValueError(f"Detent.stiffness_Npm must be > 0, got {self.stiffness_Npm}")
+
+    def resistance_N(self, depth_m: float) -> float:
+        """Largest force the snap's springs resist with at ``depth_m`` (0 outside the ramp)."""
+        before = depth_m - (self.crest_depth_m - self.width_m)
+        if before <= 0.0 or depth_m > self.crest_depth_m:
+            return 0.0
+        return self.peak_force_N * before / self.width_m
+
+    def pull_in_N(self, depth_m: float) -> float:
+        """Force pulling the part into the fit just past the crest (>= 0)."""
+        after = (depth_m - self.crest_depth_m) / (0.5 * self.width_m)
+        return 0.5 * self.peak_force_N * (1.0 - after) if 0.0 < after < 1.0 else 0.0
+
+    def step(self, depth_m: float, anchor_m: float | None) -> tuple[float, float]:
+        """One physics step: ``(force_N, anchor_m)``, the force along the fixture's +z (out of
+        the hole) on the part and the new anchor of the sticking spring."""
+        if anchor_m is None:
+            anchor_m = depth_m
+        limit = self.resistance_N(depth_m)
+        force = self.stiffness_Npm * (depth_m - anchor_m)
+        if force > limit:
+            anchor_m, force = depth_m - limit / self.stiffness_Npm, limit
+        elif force < -limit:
+            anchor_m, force = depth_m + limit / self.stiffness_Npm, -limit
+        return force - self.pull_in_N(depth_m), anchor_m
 
 
 @dataclasses.dataclass(frozen=True)
@@ -86,6 +153,8 @@ class Workpiece:
         Height of the part frame at its start (resting in its holder or on the bench).
     insertion : bool
         False for pick-and-place style tasks (no hole).
+    detent : Detent or None
+        The snap fit's click, if the fit has one.
     """
 
     name: str
@@ -107,6 +176,7 @@ class Workpiece:
     friction: float = 0.3
     grasp_symmetry_rad: float = math.pi / 2
     """The gripped profile's symmetry (square blocks 90 deg, the octagonal ring 45 deg)."""
+    detent: Detent | None = None
 
     def parameters(self) -> dict:
         """JSON-friendly summary of the fit (stored in a demonstration's metadata)."""
@@ -117,6 +187,7 @@ class Workpiece:
             "seat_depth_m": self.seat_depth_m,
             "part_mass_kg": self.part_mass_kg,
             "insertion": self.insertion,
+            "detent": None if self.detent is None else dataclasses.asdict(self.detent),
         }
 
 
@@ -285,6 +356,7 @@ def _build() -> dict[str, Workpiece]:
         fixture_top_m=rig_depth + 0.01,
         start_xy_m=(0.35, -0.20),
         start_z_m=0.002 + 0.0,
+        detent=Detent(crest_depth_m=plug[2] - 0.0015, peak_force_N=3.0, width_m=0.001),
     )
     # Rig B holds a USB socket and the pipe bore side by side (Fig. 4 B)
     pipe_flats, pipe_len = 0.0160, 0.0200
@@ -364,6 +436,7 @@ def _build() -> dict[str, Workpiece]:
         fixture_top_m=shaft_len + housing[2],
         start_xy_m=(0.35, -0.20),
         start_z_m=0.0,
+        detent=Detent(crest_depth_m=shaft_len - 0.001, peak_force_N=2.5, width_m=0.0015),
     )
     # Cranfield square peg and backplate with two square holes (Fig. 5 G, H)
     peg = (0.020, 0.020, 0.060)

@@ -137,11 +137,11 @@ def test_on_a_taught_usb_demonstration_the_reading_fires_on_a_push_the_contact_i
 
     demo = sim.teach("usb", seed=0)
     (start, stop), grasp = demo.insertion_intervals[0], int(np.argmax(demo.gripper_command))
-    on_reading = contact_onset(demo, 3.0, 0.1)
-    on_contact = contact_onset(demo.replace(force_N=contact_force_N(demo)), 3.0, 0.1)
+    on_reading = contact_onset(demo, 2.0, 0.1)
+    on_contact = contact_onset(demo.replace(force_N=contact_force_N(demo)), 2.0, 0.1)
     # the hand's push through the sensor fires long before any contact with the socket
     assert grasp <= on_reading < start and demo.phase[on_reading] != Phase.INSERTION
-    # the workpiece's own force rises only inside the insertion (at the bottom of the socket)
+    # the workpiece's own force rises only inside the insertion (at the socket's latch)
     assert start <= on_contact < stop
     # in free space, carrying the plug, the sensor reads the hand's force
     carrying = demo.phase == Phase.INSERTION_APPROACH

@@ -169,6 +169,61 @@ def test_generation_resumes_and_repairs(tmp_path):
     assert (grown.generated, grown.skipped) == (2, 6)
 
 
+def test_regenerated_files_must_match_the_published_manifest(tmp_path):
+    from segdmp.datasets._manifest import write_manifest
+
+    folder = _generate(tmp_path, n=4).folder
+    published = ds.read_manifest(folder)
+    # the published record says 00001.npz had other bytes (as after a change to the simulator)
+    published["files"][1]["sha256"] = "0" * 64
+    write_manifest(folder, published)
+    before = (folder / "manifest.json").read_bytes()
+    (folder / "00001.npz").unlink()
+    with pytest.raises(ds.DatasetError, match=r"1 regenerated file\(s\) differ .*00001\.npz"):
+        _generate(tmp_path, n=4)
+    assert (folder / "manifest.json").read_bytes() == before  # the published record stays
+
+
+def test_regenerating_part_of_a_split_keeps_its_published_entries(tmp_path):
+    folder = _generate(tmp_path, n=4).folder
+    before = (folder / "manifest.json").read_bytes()
+    for name in ("00000.npz", "00002.npz", "00003.npz"):
+        (folder / name).unlink()
+    report = _generate(tmp_path, n=2)  # only the first two files
+    assert (report.generated, report.skipped) == (1, 1)
+    assert (folder / "manifest.json").read_bytes() == before
+    assert not ds.verify(folder, progress=False).ok  # 00002 and 00003 are still missing
+
+
+def test_verify_data_compares_with_the_published_split(tmp_path, monkeypatch, capsys):
+    import shutil
+
+    from segdmp import _paths
+    from segdmp.cli import main
+
+    published_root = tmp_path / "datasets"
+    _generate(published_root / "insertion-v1", n=2)
+    monkeypatch.setattr(_paths, "datasets_dir", lambda: published_root)
+    same = tmp_path / "same"
+    shutil.copytree(published_root / "insertion-v1" / "test", same / "test")
+    assert main(["dataset", "verify", "insertion-v1", "--data", str(same)]) == 0
+    assert "same as the published split" in capsys.readouterr().out
+    # the same split regenerated with other bytes (consistent with its own manifest)
+    from segdmp.datasets._manifest import write_manifest
+
+    changed = ds.read_manifest(same / "test")
+    data = (same / "test" / "00000.npz").read_bytes() + b"\0"
+    (same / "test" / "00000.npz").write_bytes(data)
+    changed["files"][0]["sha256"] = ds.file_sha256(same / "test" / "00000.npz")
+    changed["files"][0]["bytes"] = len(data)
+    write_manifest(same / "test", changed)
+    assert main(["dataset", "verify", "insertion-v1", "--data", str(same)]) == 1
+    assert "DIFFERS from the published split" in capsys.readouterr().out
+    # another seed is another split, not a regeneration: not compared
+    _generate(tmp_path / "other", n=2, seed=1)
+    assert main(["dataset", "verify", "insertion-v1", "--data", str(tmp_path / "other")]) == 0
+
+
 def test_generation_refuses_to_mix_seeds(tmp_path):
     _generate(tmp_path, seed=0)
     with pytest.raises(ds.DatasetError, match="seed=0"):

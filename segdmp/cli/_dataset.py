@@ -181,7 +181,32 @@ def run_verify(args: argparse.Namespace) -> int:
             continue
         print(report.summary())
         failed |= not report.ok
+        published = datasets_dir() / args.name / split
+        if args.data and published.resolve() != (root / split).resolve():
+            failed |= not _same_as_published(root / split, published)
     return 1 if failed else 0
+
+
+def _same_as_published(folder, published) -> bool:
+    """A regeneration of a published split elsewhere (``--data``; same seed, generator and
+    recipe) is checked against the published manifest too: its own manifest only says the
+    files are the ones it lists. Other splits (another seed, synthetic data) are not."""
+    from segdmp.datasets import read_manifest
+
+    if not (published / "manifest.json").is_file():
+        return True
+    ours, theirs = read_manifest(folder), read_manifest(published)
+    keys = ("dataset", "split", "seed", "generator", "recipe_digest")
+    if any(ours.get(key) != theirs.get(key) for key in keys):
+        return True
+    if ours["digest"] == theirs["digest"]:
+        print(f"  same as the published split {published} (digest {theirs['digest'][:16]}...)")
+        return True
+    print(
+        f"  DIFFERS from the published split {published}: digest {ours['digest'][:16]}... "
+        f"vs {theirs['digest'][:16]}..."
+    )
+    return False
 
 
 def _verify_pick_place(args: argparse.Namespace) -> int:

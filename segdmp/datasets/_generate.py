@@ -8,7 +8,12 @@ atomic rename, and the manifest is written last from the files' checksums, in in
 - an interrupted run (Ctrl-C, a killed job) leaves only complete files, and the next run skips
   every file that is already on disk and verified (its checksum matches the previous manifest,
   or it loads as a valid demonstration whose recorded spec is the one wanted);
-- left-over temporary files of a killed worker are removed at the start of the next run.
+- left-over temporary files of a killed worker are removed at the start of the next run;
+- a manifest already in the folder is the published record: regenerated files must match its
+  checksums (else a :class:`DatasetError` and the manifest is left as it is), and its entries
+  beyond the ``n`` generated stay listed. So regenerating a split that ships as checksums only
+  (``insertion-v1/train``) and then ``segdmp dataset verify`` proves the files are the
+  published ones.
 """
 
 from __future__ import annotations
@@ -212,7 +217,25 @@ def generate(
             bar.close()
     elapsed = time.perf_counter() - start
 
-    manifest = dict(header, n_demonstrations=n, files=[entries[i] for i in range(n)])
+    # A manifest already here is the published record: regenerated files must match it, and
+    # its entries beyond ``n`` stay (regenerating the first 140 files keeps all 1008 listed).
+    differ = [
+        entries[i]["file"]
+        for i in range(n)
+        if entries[i]["file"] in known
+        and known[entries[i]["file"]]["sha256"] != entries[i]["sha256"]
+    ]
+    if differ:
+        raise DatasetError(
+            f"{folder}: {len(differ)} regenerated file(s) differ from the published manifest "
+            f"({', '.join(differ[:3])}{', ...' if len(differ) > 3 else ''}): the simulator or a "
+            "dependency changed since it was published. The manifest is kept; to publish a new "
+            f"version, remove {folder / 'manifest.json'} and generate again"
+        )
+    listed = {entry["spec"]["index"]: entry for entry in known.values()}
+    listed.update(entries)
+    files = [listed[i] for i in sorted(listed)]
+    manifest = dict(header, n_demonstrations=len(files), files=files)
     write_manifest(folder, manifest)
     digest = read_manifest(folder)["digest"]
     return GenerationReport(folder, len(todo), n - len(todo), elapsed, digest)

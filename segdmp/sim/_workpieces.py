@@ -26,7 +26,10 @@ All but the square peg are transition-tight (0.1-0.2 mm total clearance), as in 
 square peg is a clearance fit. The paper's PVC tube is its tightest fit; here the octagonal pipe
 and the ring get 0.2 mm because at 0.1-0.15 mm their stiff, position-controlled replay jammed
 at the bore entry in some seeds even on the demonstrated path (0.1 mm of tracking drift is
-then more than the 0.05-0.075 mm per side; the real tube is round and slightly elastic).
+then more than the 0.05-0.075 mm per side; the real tube is round and slightly elastic). Even
+at 0.2 mm, replaying a pipe or ring demonstration's own path exactly (stiff, no force control)
+succeeds for only about half of the demonstrator seeds, against 9-10 of 10 for the USB plug and
+the square peg (``bench/replay_success.py`` measures it).
 
 Snap fits (:class:`Detent`). Rigid boxes cannot flex, so a snap fit is a force on the part
 along the fixture axis. Before the crest the snap's springs resist like friction of a

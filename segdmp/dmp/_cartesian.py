@@ -77,21 +77,11 @@ class CartesianDMP(SegmentedPrimitive):
                 f"positions_m: values up to {np.max(np.abs(p)):.1f}; positions must be in metres"
                 " (were millimetres given?)"
             )
-        q = check.unit_quaternions(quaternions_wxyz, "quaternions_wxyz")
-        if q.shape != (t.size, 4):
-            raise check.DMPInputError(
-                f"quaternions_wxyz: must have shape ({t.size}, 4) to match t_s, got {q.shape}"
-            )
-        q = quat.make_continuous(q)
+        q = check.quaternion_samples(quaternions_wxyz, t.size, "quaternions_wxyz")
         values = np.hstack([p, chart_log(q, q[0])])
         settings = make_settings(settings, n_kernels)
         t_rel = t - t[0]
-        durations = np.array([t_rel[-1]])
-        start, goals = values[0].copy(), values[-1:].copy()
-        weights = _system.fit_weights(
-            settings, durations, start, goals, t_rel, values, method, iterations, learning_rate
-        )
-        system = SegmentedSystem(settings, durations, start, goals, weights)
+        system = _system.fit_one_segment(settings, t_rel, values, method, iterations, learning_rate)
         return cls(system, t_rel, values, start_wxyz=q[0].copy())
 
     # -- coordinates ----------------------------------------------------------------------

@@ -11,7 +11,7 @@ from segdmp.dmp import _system
 from segdmp.dmp import _validate as check
 from segdmp.dmp._base import SegmentedPrimitive, make_settings
 from segdmp.dmp._results import Trajectory
-from segdmp.dmp._system import SegmentedSystem, Settings
+from segdmp.dmp._system import Settings
 
 __all__ = ["DMP"]
 
@@ -81,12 +81,7 @@ class DMP(SegmentedPrimitive):
         values = check.samples(y, t.size, "y")
         settings = make_settings(settings, n_kernels)
         t_rel = t - t[0]
-        durations = np.array([t_rel[-1]])
-        start, goals = values[0].copy(), values[-1:].copy()
-        weights = _system.fit_weights(
-            settings, durations, start, goals, t_rel, values, method, iterations, learning_rate
-        )
-        system = SegmentedSystem(settings, durations, start, goals, weights)
+        system = _system.fit_one_segment(settings, t_rel, values, method, iterations, learning_rate)
         return cls(system, t_rel, values)
 
     # -- coordinates ----------------------------------------------------------------------

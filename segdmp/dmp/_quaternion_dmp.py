@@ -12,7 +12,7 @@ from segdmp.dmp import _validate as check
 from segdmp.dmp._base import SegmentedPrimitive, make_settings
 from segdmp.dmp._orientation import angular_velocity, chart_exp, chart_log, log_near
 from segdmp.dmp._results import PoseTrajectory
-from segdmp.dmp._system import SegmentedSystem, Settings
+from segdmp.dmp._system import Settings
 
 __all__ = ["QuaternionDMP"]
 
@@ -51,20 +51,11 @@ class QuaternionDMP(SegmentedPrimitive):
     ) -> QuaternionDMP:
         """Learn from one demonstration of orientations (see :meth:`DMP.fit` for the options)."""
         t = check.times(t_s, "t_s")
-        q = check.unit_quaternions(quaternions_wxyz, "quaternions_wxyz")
-        if q.shape != (t.size, 4):
-            raise check.DMPInputError(
-                f"quaternions_wxyz: must have shape ({t.size}, 4) to match t_s, got {q.shape}"
-            )
-        q = quat.make_continuous(q)
+        q = check.quaternion_samples(quaternions_wxyz, t.size, "quaternions_wxyz")
         settings = make_settings(settings, n_kernels)
         eta = chart_log(q, q[0])
         t_rel = t - t[0]
-        durations = np.array([t_rel[-1]])
-        weights = _system.fit_weights(
-            settings, durations, eta[0], eta[-1:], t_rel, eta, method, iterations, learning_rate
-        )
-        system = SegmentedSystem(settings, durations, eta[0].copy(), eta[-1:].copy(), weights)
+        system = _system.fit_one_segment(settings, t_rel, eta, method, iterations, learning_rate)
         return cls(system, t_rel, eta, start_wxyz=q[0].copy())
 
     @property

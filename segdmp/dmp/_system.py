@@ -195,6 +195,24 @@ def centre_indices(settings: Settings, durations_s, t_rel) -> np.ndarray:
     return np.where(centres - t_rel[k - 1] < t_rel[k] - centres, k - 1, k)
 
 
+def fit_one_segment(
+    settings: Settings,
+    t_rel: np.ndarray,
+    y_demo: np.ndarray,
+    method: str = "lstsq",
+    iterations: int = 300,
+    learning_rate: float | None = None,
+) -> SegmentedSystem:
+    """The one-segment system of a demonstration ``y_demo`` on ``t_rel`` (from 0): start
+    ``y_demo[0]``, goal ``y_demo[-1]``, weights by :func:`fit_weights`."""
+    durations = np.array([t_rel[-1]])
+    start, goals = y_demo[0].copy(), y_demo[-1:].copy()
+    weights = fit_weights(
+        settings, durations, start, goals, t_rel, y_demo, method, iterations, learning_rate
+    )
+    return SegmentedSystem(settings, durations, start, goals, weights)
+
+
 def fit_weights(
     settings: Settings,
     durations_s: np.ndarray,

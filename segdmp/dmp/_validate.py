@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from segdmp import quaternion as quat
+
 # Quaternions further than this from unit norm are refused, not silently normalised.
 UNIT_TOLERANCE = 1e-6
 
@@ -76,6 +78,15 @@ def unit_quaternions(values, name: str) -> np.ndarray:
             "normalise it first, order is [w, x, y, z]"
         )
     return arr / norm[..., None]
+
+
+def quaternion_samples(values, n: int, name: str) -> np.ndarray:
+    """``(n, 4)`` unit quaternions, one per time sample, made sign-continuous
+    (:func:`segdmp.quaternion.make_continuous`)."""
+    q = unit_quaternions(values, name)
+    if q.shape != (n, 4):
+        raise DMPInputError(f"{name}: must have shape ({n}, 4) to match t_s, got {q.shape}")
+    return quat.make_continuous(q)
 
 
 def positive(value, name: str) -> float:

@@ -7,22 +7,13 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
+from _cli_outputs import COMPARE_KEYS
 from _synthetic_logs import pick_place_log
 
 from segdmp.cli import main
 from segdmp.data import Demonstration
 
-KEYS = {
-    "n_demos",
-    "segments",
-    "dmp_error_mm",
-    "dtw_similarity",
-    "dtw_most_similar",
-    "gmm_k_complete",
-    "gmm_k_piecewise",
-    "gmr_complete_error_mm",
-    "gmr_piecewise_error_mm",
-}
+KEYS = COMPARE_KEYS
 
 
 def _log_rows(seed: int):

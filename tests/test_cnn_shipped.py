@@ -15,6 +15,7 @@ import sys
 
 import numpy as np
 import pytest
+from _cli_outputs import CNN_EVALUATE_KEYS
 
 from segdmp._paths import datasets_dir
 from segdmp.cnn import default_weights_path, detect_insertions, load_detector, score_detections
@@ -80,16 +81,7 @@ def test_evaluate_command_prints_the_same_scores(test_scores):
     )
     assert result.returncode == 0, result.stderr[-2000:]
     printed = json.loads(result.stdout)
-    for key in (
-        "recall",
-        "precision",
-        "tp",
-        "fp",
-        "fn",
-        "iou_recall",
-        "start_error_s",
-        "end_error_s",
-    ):
+    for key in CNN_EVALUATE_KEYS:
         assert key in printed, key
     assert (printed["tp"], printed["fp"], printed["fn"]) == (
         test_scores.tp,

@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 import torch
+from _cli_outputs import CNN_EVALUATE_KEYS
 
 import segdmp.cnn as cnn
 import segdmp.datasets as ds
@@ -243,16 +244,7 @@ def test_cli_train_and_evaluate(tmp_path, capsys, monkeypatch):
     args = ["cnn", "evaluate", "--data", str(tmp_path), "--weights", str(weights), "--json"]
     assert main(args) == 0
     report = json.loads(capsys.readouterr().out)
-    for key in (
-        "recall",
-        "precision",
-        "tp",
-        "fp",
-        "fn",
-        "iou_recall",
-        "start_error_s",
-        "end_error_s",
-    ):
+    for key in CNN_EVALUATE_KEYS:
         assert key in report
     expected = sum(e["n_insertions"] for e in ds.read_manifest(tmp_path / "test")["files"])
     assert report["tp"] + report["fn"] == report["n_true"] == expected > 0

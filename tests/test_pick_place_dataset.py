@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _cli_outputs import COMPARE_KEYS
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -29,17 +30,7 @@ from segdmp.io import read_pose_log
 
 FOLDER = datasets_dir() / "pick-place-v1"
 NAMES = [f"demo{k:02d}" for k in range(1, 12)]
-KEYS = {
-    "n_demos",
-    "segments",
-    "dmp_error_mm",
-    "dtw_similarity",
-    "dtw_most_similar",
-    "gmm_k_complete",
-    "gmm_k_piecewise",
-    "gmr_complete_error_mm",
-    "gmr_piecewise_error_mm",
-}
+KEYS = COMPARE_KEYS
 
 
 @pytest.fixture(scope="module")

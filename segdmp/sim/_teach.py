@@ -25,7 +25,7 @@ from segdmp.data import Demonstration, Phase
 from segdmp.sim import _quat, _robot
 from segdmp.sim._admittance import Admittance
 from segdmp.sim._cell import CONTROL_HZ, TOOL_DOWN, Cell, GraspModel
-from segdmp.sim._outcome import classify
+from segdmp.sim._outcome import ROBOT_CONTACT_LIMIT_N, classify
 from segdmp.sim._recorder import Recorder
 from segdmp.sim._sensor import SensorModel
 
@@ -455,7 +455,7 @@ def _run_teaching(
                 rel, _ = cell.part_in_fixture()
                 path.append(rel)
             peak_force = max(peak_force, contact)
-            if cell.robot_contact_force_N() > 5.0:
+            if cell.robot_contact_force_N() > ROBOT_CONTACT_LIMIT_N:
                 collided = True
             recorder.add(
                 cell.time_s,

@@ -42,7 +42,9 @@ springs catch 1.5 mm before it is seated (3 N over 1 mm). Both are softer than r
 USB 2.0 plug may take up to 35 N): with peaks of 6-8 N the part snapped onto the seat fast
 enough to make the teaching admittance loop bounce on it (30-50 N, the impact instability
 real admittance controllers show); at these values the click is felt and seen (a stall, then
-a jump in velocity) and contact stays below ~20 N. The pipe and the square peg have none.
+a jump in velocity), though the teacher's stored push can still drive the part onto its seat
+hard (usb seed 0: 32.6 N, ``metadata["outcome"]["peak_force_N"]``). The pipe and the square
+peg have none.
 """
 
 from __future__ import annotations

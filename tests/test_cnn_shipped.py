@@ -1,7 +1,7 @@
 """The shipped CNN weights on the shipped test split: Table I, measured here.
 
 The weights were trained with ``segdmp cnn train --dataset insertion-v1 --seed 0 --threads 1``
-on the published train split (19.6 min on one core). At the paper's criterion
+on the published train split (17.2 min on one core). At the paper's criterion
 (|predicted and true| / |true| > 0.5) they score recall 0.976 and precision 0.976 on the 58 test
 demonstrations (the paper: 0.947 / 0.887). These tests hold the weights to the kit's targets,
 recall >= 0.95 and precision >= 0.90, and to the metrics stored beside them.

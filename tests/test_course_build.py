@@ -112,3 +112,10 @@ def test_conventions_are_enforced(tmp_path):
 def test_every_solution_follows_the_conventions(repo_root):
     for path in sorted((repo_root / "solutions").glob("*.ipynb")):
         check_conventions(path)
+
+
+def test_execute_names_an_unknown_notebook(tmp_path, capsys):
+    from segdmp.cli import main
+
+    assert main(["course", "execute", "--solutions", str(tmp_path), "07_missing.ipynb"]) == 2
+    assert "no notebook '07_missing.ipynb'" in capsys.readouterr().err

@@ -288,15 +288,8 @@ def test_cli_teach_and_replay(tmp_path, capsys):
     assert result["success"] is True and result["failure"] is None
 
 
-_KNOWN_JAM = pytest.mark.xfail(
-    reason="ring seed 1: the demonstration itself stuck at the bore entry (0.25 mm off-axis at "
-    "1.4 mm depth, 5 N) and the human's compliance freed it; the stiff replay of that recorded "
-    "path jams there, with or without the force controller. The paper reports this sensitivity "
-    "for its metal ring",
-    strict=True,
-)
 _MATRIX = [
-    pytest.param(task, seed, marks=_KNOWN_JAM) if (task, seed) == ("ring", 1) else (task, seed)
+    (task, seed)
     for task in ("usb", "usb-b", "pipe", "ring", "square-peg", "pick-place", "put-down")
     for seed in (0, 1, 2)
 ]
@@ -309,6 +302,30 @@ def test_every_task_replays_its_own_demonstration(task, seed):
     assert demo.metadata["outcome"]["success"], demo.metadata["outcome"]
     outcome = sim.replay(demo)
     assert outcome.success, outcome.to_dict()
+
+
+@pytest.mark.slow
+def test_replay_pushes_through_a_stall_the_human_pushed_through():
+    # pipe seed 4: the part wedged at 1 mm depth and the human pushed it in at 33 N of contact;
+    # the stiff replay needs ~50 N there, and a protective stop at 50 N ended it on the rim
+    demo = sim.teach("pipe", seed=4)
+    assert demo.metadata["outcome"]["peak_force_N"] > 30.0
+    outcome = sim.replay(demo)
+    assert outcome.success, outcome.to_dict()
+    assert 50.0 < outcome.peak_force_N < sim.PART_FORCE_LIMIT_N
+
+
+@pytest.mark.slow
+def test_the_human_lets_go_only_once_the_part_rests_on_the_seat():
+    # insertion-v1 train demonstration 24: the ring clicked on, bounced off the seat and back
+    # over the snap's crest; counting seated ticks that were not in a row, the human let go
+    # with the ring 1.8 mm short of the seat
+    demo = sim.teach(
+        "ring", seed=599372, goal_offset_m=(0.005722, 0.016003, 0.0), goal_yaw_rad=-0.11813
+    )
+    outcome = demo.metadata["outcome"]
+    assert outcome["success"], outcome
+    assert abs(outcome["final_depth_mm"] - 20.0) < 0.5
 
 
 @pytest.mark.slow

@@ -21,7 +21,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         action.add_argument("--notebooks", default=str(kit_root() / "notebooks"))
         action.set_defaults(func=_ACTIONS[name])
     actions.choices["execute"].add_argument(
-        "names", nargs="*", help="solution files to run (default: all of solutions/)"
+        "names", nargs="*", help="solution files, or names in --solutions (default: all of them)"
     )
 
 
@@ -32,7 +32,18 @@ def run_execute(args: argparse.Namespace) -> int:
 
     from segdmp._course import execute_solution
 
-    paths = [Path(n) for n in args.names] or sorted(Path(args.solutions).glob("*.ipynb"))
+    paths = []
+    for name in args.names:
+        # a bare name like 05_segmented_dmps.ipynb means the one in --solutions
+        path = Path(name) if Path(name).is_file() else Path(args.solutions) / name
+        if not path.is_file():
+            print(
+                f"segdmp course execute: no notebook {name!r} (nor in {args.solutions})",
+                file=sys.stderr,
+            )
+            return 2
+        paths.append(path)
+    paths = paths or sorted(Path(args.solutions).glob("*.ipynb"))
     for path in tqdm(paths, desc="executing solutions", unit="notebook"):
         execute_solution(path)
     return 0

@@ -16,7 +16,7 @@ Quaternions are ``[w, x, y, z]``; pybullet's ``[x, y, z, w]`` never leaves this 
 
 from segdmp.sim._cell import Cell, GraspModel
 from segdmp.sim._execute import execute, gripper_events_of, replay
-from segdmp.sim._outcome import FAILURES, ExecutionOutcome
+from segdmp.sim._outcome import FAILURES, PART_FORCE_LIMIT_N, ExecutionOutcome
 from segdmp.sim._render import render_still
 from segdmp.sim._sensor import SensorModel
 from segdmp.sim._teach import DemonstratorStyle, teach
@@ -34,6 +34,7 @@ TASKS: tuple[str, ...] = tuple(WORKPIECES)
 __all__ = [
     "TASKS",
     "FAILURES",
+    "PART_FORCE_LIMIT_N",
     "Cell",
     "DemonstratorStyle",
     "ExecutionOutcome",

@@ -9,8 +9,10 @@ Control structure (facts measured in ``shared/notes/pybullet-cell.md``):
   125 Hz joint targets come from damped-least-squares IK and are ramped linearly over the
   physics steps of a tick, with velocity feed-forward. A position-servo arm chatters in contact.
 - A grasp is a JOINT_FIXED constraint TCP -> part (pad-part collisions filtered), made when the
-  closing pads reach the part, with the part centred and squeezed flush between the pads: it
-  never slips and keeps the F/T reading exact. With
+  closing pads reach the part, with the part centred and squeezed flush between the pads. The
+  solver holds it stiffly, not rigidly: in a stalled replay at 50-150 N of contact the part tilts
+  1-2 degrees and shifts up to 0.6 mm in the pads (measured on ring seed 4 and pipe seed 7),
+  where a stiff replay of a tight fit then jams. With
   ``grasp_force_limit_N`` the constraint's force is capped: a compliant grasp that gives under
   load, the paper's cause of orientation failures.
 """
@@ -54,7 +56,7 @@ class GraspModel:
     Parameters
     ----------
     force_limit_N : float or None
-        None: a rigid grasp (fixed constraint of unlimited force). A number: the constraint
+        None: a stiff grasp (a fixed constraint of unlimited force). A number: the constraint
         gives way above this force, so the part shifts and tilts in the fingers under contact.
     """
 

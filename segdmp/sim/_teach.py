@@ -264,6 +264,9 @@ class SimulatedHuman:
                 if seated_ticks > 0.3 * CONTROL_HZ:
                     break
                 continue
+            # the part bounced off the seat (a snap fit drives it there hard): it has to rest
+            # there for 0.3 s in a row before the human lets go
+            seated_ticks = 0
             if depth > last_depth + 0.0002:
                 last_depth, stall_ticks = depth, 0
             else:

@@ -27,9 +27,11 @@ square peg is a clearance fit. The paper's PVC tube is its tightest fit; here th
 and the ring get 0.2 mm because at 0.1-0.15 mm their stiff, position-controlled replay jammed
 at the bore entry in some seeds even on the demonstrated path (0.1 mm of tracking drift is
 then more than the 0.05-0.075 mm per side; the real tube is round and slightly elastic). Even
-at 0.2 mm, replaying a pipe or ring demonstration's own path exactly (stiff, no force control)
-succeeds for only about half of the demonstrator seeds, against 9-10 of 10 for the USB plug and
-the square peg (``bench/replay_success.py`` measures it).
+at 0.2 mm, replaying a demonstration's own path exactly (stiff, no force control) succeeds for
+8 of 10 pipe and 7 of 10 ring seeds, against 9-10 of 10 for the USB plug and the square peg
+(``bench/replay_success.py`` measures it): the failing ones stall where the part enters the
+bore, as the paper's demonstrations "already close to failure" did (its Sec. VII-A). The ring's
+friction of 0.10 is greased steel; at 0.15 teaching failed 2 of 20 seeds and replay 9 of 20.
 
 Snap fits (:class:`Detent`). Rigid boxes cannot flex, so a snap fit is a force on the part
 along the fixture axis. Before the crest the snap's springs resist like friction of a
@@ -43,8 +45,10 @@ USB 2.0 plug may take up to 35 N): with peaks of 6-8 N the part snapped onto the
 enough to make the teaching admittance loop bounce on it (30-50 N, the impact instability
 real admittance controllers show); at these values the click is felt and seen (a stall, then
 a jump in velocity), though the teacher's stored push can still drive the part onto its seat
-hard (usb seed 0: 32.6 N, ``metadata["outcome"]["peak_force_N"]``). The pipe and the square
-peg have none.
+hard (usb seed 0: 39.3 N, ``metadata["outcome"]["peak_force_N"]``) and the admittance loop can
+bounce it back over the crest; the simulated human therefore lets go only after the part has
+rested on its seat for 0.3 s in a row, and presses again (with a wiggle) when it has not. The
+pipe and the square peg have none.
 """
 
 from __future__ import annotations
@@ -432,7 +436,7 @@ def _build() -> dict[str, Workpiece]:
         part_mass_kg=0.015,
         grasp_in_part_m=(0.0, 0.0, 0.016),
         grasp_symmetry_rad=math.pi / 4,
-        friction=0.15,  # greased steel on steel
+        friction=0.10,  # greased steel on steel (0.05-0.15 in handbooks)
         grasp_width_m=shaft_flats + ring_clear + 2 * ring_wall,
         clearance_m=ring_clear,
         chamfer_m=ring_chamfer,

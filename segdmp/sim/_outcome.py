@@ -15,8 +15,8 @@ PART_FORCE_LIMIT_N = 150.0
 """Part contact force at which the cell protective-stops: the UR5's default force limit (150 N).
 The simulated human pushes a part through a stall at the bore entry with 30-70 N of contact
 force (pipe seeds 4-5 and most ring seeds of ``bench/replay_success.py``), and the stiff replay of
-that path needs more than the compliant hand did; a lower stop (50 N was tried) ends such replays
-just before the part pops in."""
+that path needs more than the compliant hand did: the earlier 50 N stop ended such replays just
+before the part popped in (pipe seed 4)."""
 SEAT_TOLERANCE_M = 0.0005
 PLACE_TOLERANCE_M = 0.005
 
@@ -36,9 +36,9 @@ class ExecutionOutcome:
         One of ``stuck_on_rim`` (never entered the bore), ``jammed`` (entered, not seated),
         ``dropped`` (released away from the goal), ``collision`` (the robot, not the part,
         touched the fixture or bench; a part force over ``PART_FORCE_LIMIT_N`` (150 N)
-        protective-stops the cell and
-        the part's position then decides between rim and jam), ``timeout`` (the motion ended without
-        reaching any of these, e.g. still holding the part away from the goal).
+        protective-stops the cell and the part's position then decides between rim and jam),
+        ``timeout`` (the motion ended without reaching any of these, e.g. still holding the
+        part away from the goal).
     peak_force_N : float
         Largest total normal force between the part and the fixture.
     insertion_path_m : (M, 3) array

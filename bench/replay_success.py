@@ -48,13 +48,23 @@ def main() -> int:
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         results = list(pool.map(_one, work))
     print(f"exact replays of each demonstration's own path, seeds 0-{args.seeds - 1}")
-    print(f"{'workpiece':<11}{'taught':>8}{'replayed':>10}  failures (seed: reason)")
+    print(
+        f"{'workpiece':<11}{'taught':>8}{'replayed':>10}{'teach peak N':>14}"
+        "  failures (seed: reason, teaching peak)"
+    )
     for task in TASKS:
         rows = [r for r in results if r[0] == task]
         taught = sum(r[2] for r in rows)
         replayed = sum(r[3] is None for r in rows)
-        failures = ", ".join(f"{r[1]}: {r[3]}" for r in rows if r[3] is not None) or "-"
-        print(f"{task:<11}{taught:>5}/{len(rows):<2}{replayed:>7}/{len(rows):<2}  {failures}")
+        peaks = sorted(r[4] for r in rows)
+        peak_range = f"{peaks[0]:.0f}-{peaks[-1]:.0f}"
+        failures = (
+            ", ".join(f"{r[1]}: {r[3]}, {r[4]:.0f} N" for r in rows if r[3] is not None) or "-"
+        )
+        print(
+            f"{task:<11}{taught:>5}/{len(rows):<2}{replayed:>7}/{len(rows):<2}"
+            f"{peak_range:>14}  {failures}"
+        )
     counts = collections.Counter((r[5] > 0, r[3] is None) for r in results)
     for wiggled, label in (
         (True, "with a wiggle (the part stuck, the human freed it)"),

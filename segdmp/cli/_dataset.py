@@ -36,14 +36,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     gen.set_defaults(func=run_generate)
 
     ver = actions.add_parser("verify", help="recompute every file's sha256 against the manifest")
-    ver.add_argument("name", help="dataset name, e.g. insertion-v1")
-    ver.add_argument(
-        "--split",
-        action="append",
-        choices=("train", "val", "test"),
-        help="repeatable; default: every split present",
-    )
-    ver.add_argument("--data", default=None, help="dataset folder (default datasets/NAME)")
+    _add_dataset_arguments(ver, "dataset name, e.g. insertion-v1", "", "dataset folder")
     ver.set_defaults(func=run_verify)
 
     desc = actions.add_parser(
@@ -54,19 +47,27 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "(published checksums only) reports what its manifest records. pick-place-v1 is one "
         "folder, described as its single split 'all'.",
     )
-    desc.add_argument("name", help="dataset name, e.g. insertion-v1 or pick-place-v1")
-    desc.add_argument(
-        "--split",
-        action="append",
-        choices=("train", "val", "test"),
-        help="repeatable; default: every split present (not for pick-place-v1)",
-    )
-    desc.add_argument(
-        "--data", default=None, help="dataset or split folder (default datasets/NAME)"
+    _add_dataset_arguments(
+        desc,
+        "dataset name, e.g. insertion-v1 or pick-place-v1",
+        " (not for pick-place-v1)",
+        "dataset or split folder",
     )
     desc.add_argument("--json", action="store_true", help="print JSON (a list, one per split)")
     desc.add_argument("--no-progress", action="store_true", help="no progress bar")
     desc.set_defaults(func=run_describe)
+
+
+def _add_dataset_arguments(parser, name_help: str, split_note: str, data_help: str) -> None:
+    """NAME, repeatable --split and --data, shared by ``verify`` and ``describe``."""
+    parser.add_argument("name", help=name_help)
+    parser.add_argument(
+        "--split",
+        action="append",
+        choices=("train", "val", "test"),
+        help=f"repeatable; default: every split present{split_note}",
+    )
+    parser.add_argument("--data", default=None, help=f"{data_help} (default datasets/NAME)")
 
 
 def run_generate(args: argparse.Namespace) -> int:

@@ -10,9 +10,8 @@ Control structure (facts measured in ``shared/notes/pybullet-cell.md``):
   physics steps of a tick, with velocity feed-forward. A position-servo arm chatters in contact.
 - A grasp is a JOINT_FIXED constraint TCP -> part (pad-part collisions filtered), made when the
   closing pads reach the part, with the part centred and squeezed flush between the pads. The
-  solver holds it stiffly, not rigidly: in a stalled replay at 50-150 N of contact the part tilts
-  1-2 degrees and shifts up to 0.6 mm in the pads (measured on ring seed 4 and pipe seed 7),
-  where a stiff replay of a tight fit then jams. With
+  solver holds it stiffly, not rigidly: in a stalled replay pressing the part at tens of newtons
+  it tilts and shifts a little in the pads, and a stiff replay of a tight fit can then jam. With
   ``grasp_force_limit_N`` the constraint's force is capped: a compliant grasp that gives under
   load, the paper's cause of orientation failures.
 """

@@ -31,7 +31,7 @@ at 0.2 mm, replaying a demonstration's own path exactly (stiff, no force control
 8 of 10 pipe and 7 of 10 ring seeds, against 9-10 of 10 for the USB plug and the square peg
 (``bench/replay_success.py`` measures it): the failing ones stall where the part enters the
 bore, as the paper's demonstrations "already close to failure" did (its Sec. VII-A). The ring's
-friction of 0.10 is greased steel; at 0.15 teaching failed 2 of 20 seeds and replay 9 of 20.
+friction of 0.10 is greased steel.
 
 Snap fits (:class:`Detent`). Rigid boxes cannot flex, so a snap fit is a force on the part
 along the fixture axis. Before the crest the snap's springs resist like friction of a

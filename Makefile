@@ -6,6 +6,11 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.segdmp-installed
 BENCH_STAMP := $(VENV)/.segdmp-bench-installed
+# Every distribution at one exact version (see README, "Reproducibility"); `make lock` refreshes it.
+LOCK := requirements.lock
+# The lock constrains every install, the build backend included (no isolated build environment
+# that would take today's setuptools).
+PIP_INSTALL := $(BIN)/python -m pip install --quiet --constraint $(LOCK)
 LAB_PORT ?= 8888
 # Jupyter refuses root without this; CI and containers run as root.
 ROOT_FLAG := $(if $(filter 0,$(shell id -u)),--allow-root)
@@ -16,18 +21,21 @@ NO_NBGRADER := $(foreach ext,assignment_list course_list formgrader validate_ass
 TEST_ENV := OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MPLBACKEND=Agg PYTHONHASHSEED=0
 NBVAL := --nbval --nbval-current-env --nbval-sanitize-with .nbval-sanitize.cfg --nbval-cell-timeout=300
 
-.PHONY: lab test notebooks solutions bench lint install clean-venv
+.PHONY: lab test notebooks solutions bench lint install lock clean-venv
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(PIP_INSTALL) pip setuptools
 
-$(STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+$(STAMP): pyproject.toml $(LOCK) | $(BIN)/python
+	$(PIP_INSTALL) pip setuptools
+	$(PIP_INSTALL) --no-build-isolation -e '.[test]'
+	@# nbgrader is a build tool here: its lab menu, Validate button and sidebar would be dead UI.
+	$(BIN)/jupyter labextension disable --level=sys_prefix @jupyter/nbgrader >/dev/null 2>&1
 	touch $@
 
-$(BENCH_STAMP): pyproject.toml $(STAMP)
-	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
+$(BENCH_STAMP): pyproject.toml $(LOCK) $(STAMP)
+	$(PIP_INSTALL) --no-build-isolation -e '.[test,bench]'
 	touch $@
 
 install: $(STAMP)
@@ -56,6 +64,12 @@ solutions: $(STAMP)
 ## bench: run every benchmark against its peers and print the tables
 bench: $(BENCH_STAMP)
 	for script in bench/*.py; do echo "== $$script"; $(TEST_ENV) $(BIN)/python "$$script"; done
+
+## lock: re-resolve requirements.lock from pyproject.toml with today's package index
+lock: | $(BIN)/python
+	$(PIP_INSTALL) uv
+	$(BIN)/uv pip compile pyproject.toml --all-extras --universal --fork-strategy fewest \
+	  --python-version 3.11 --upgrade --quiet -o $(LOCK)
 
 ## lint: ruff check and format check
 lint: $(STAMP)

@@ -83,6 +83,28 @@ def _package(dist: str, module: str | None, required: bool) -> Finding:
     return Finding(dist, True, required, version)
 
 
+def _lock_finding() -> Finding:
+    """Does the environment match ``requirements.lock``? Not required: the course runs with
+    other versions, but stored numbers then match only within tolerance."""
+    from segdmp._environment import LOCK_NAME, lock_differences
+
+    try:
+        differences = lock_differences()
+    except FileNotFoundError:
+        return Finding("lock", False, False, f"no {LOCK_NAME} beside the kit (an installed copy?)")
+    if not differences:
+        return Finding("lock", True, False, f"every installed package is the {LOCK_NAME} version")
+    shown = "; ".join(str(d) for d in differences[:6])
+    more = f" (and {len(differences) - 6} more)" if len(differences) > 6 else ""
+    return Finding(
+        "lock",
+        False,
+        False,
+        f"{len(differences)} package(s) differ from {LOCK_NAME}: {shown}{more}; stored results"
+        " then match only within tolerance (`make clean-venv test` reinstalls from the lock)",
+    )
+
+
 def check_environment() -> list[Finding]:
     """Every check ``segdmp doctor`` makes, in the order it prints them."""
     findings = [_package(*entry) for entry in _PACKAGES]
@@ -113,6 +135,7 @@ def check_environment() -> list[Finding]:
             chromium or "not found (browser tests only: apt-get install chromium)",
         )
     )
+    findings.append(_lock_finding())
     for label, folder in (("assets folder", assets_dir()), ("datasets folder", datasets_dir())):
         ok = folder.is_dir()
         detail = str(folder) if ok else f"{folder} is missing (set SEGDMP_HOME to the kit?)"

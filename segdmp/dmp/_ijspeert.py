@@ -6,6 +6,7 @@ import dataclasses
 
 import numpy as np
 
+from segdmp._threads import single_threaded
 from segdmp.dmp import _validate as check
 from segdmp.dmp._canonical import ExponentialCanonical
 from segdmp.dmp._kernels import PhaseKernels
@@ -58,6 +59,7 @@ class IjspeertDMP:
         return SpringDamper(self.alpha_z * self.beta_z / t**2, self.alpha_z / t)
 
     @classmethod
+    @single_threaded
     def fit(
         cls,
         t_s,
@@ -100,6 +102,7 @@ class IjspeertDMP:
             min_amplitude,
         )
 
+    @single_threaded
     def rollout(self, t_s=None, start=None, goal=None, tau: float = 1.0) -> Trajectory:
         """Integrate with an optional new start, goal and temporal scaling ``tau``."""
         tau = check.positive(tau, "tau")

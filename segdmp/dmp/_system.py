@@ -24,6 +24,7 @@ import dataclasses
 
 import numpy as np
 
+from segdmp._threads import single_threaded
 from segdmp.dmp._canonical import SegmentClock, SigmoidalCanonical
 from segdmp.dmp._kernels import TimeKernels
 from segdmp.dmp._transformation import SpringDamper
@@ -155,6 +156,7 @@ def _inputs(system_settings: Settings, durations_s, taus, t_rel):
     return fine, requested, step_tau, phase, basis
 
 
+@single_threaded
 def simulate(system: SegmentedSystem, t_rel: np.ndarray, taus: np.ndarray, v0: np.ndarray):
     """Positions and velocities ``(N, D)`` at the relative times ``t_rel`` (``t_rel[0] = 0``)."""
     s = system.settings
@@ -165,6 +167,7 @@ def simulate(system: SegmentedSystem, t_rel: np.ndarray, taus: np.ndarray, v0: n
     return y[requested], v[requested]
 
 
+@single_threaded
 def design(settings: Settings, durations_s, start, goals, t_rel, v0=None):
     """The linear map from weights to positions on ``t_rel`` (tau = 1).
 
@@ -213,6 +216,7 @@ def fit_one_segment(
     return SegmentedSystem(settings, durations, start, goals, weights)
 
 
+@single_threaded
 def fit_weights(
     settings: Settings,
     durations_s: np.ndarray,

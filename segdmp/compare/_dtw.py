@@ -86,7 +86,13 @@ def dtw(a: np.ndarray, b: np.ndarray) -> DTWResult:
 
 
 def _points(x: np.ndarray, name: str) -> np.ndarray:
-    arr = np.asarray(x, dtype=np.float64)
+    raw = np.asarray(x)
+    if raw.dtype.kind not in "biuf":
+        raise ValueError(
+            f"dtw: {name} must hold numbers (points of an (N, D) or (N,) array), "
+            f"got dtype {raw.dtype}"
+        )
+    arr = raw.astype(np.float64)
     if arr.ndim == 1:
         arr = arr[:, None]
     if arr.ndim != 2 or arr.shape[0] < 1:

@@ -141,13 +141,28 @@ class GMR:
         s_xx = self.covariances[:, i][:, :, i]
         s_yx = self.covariances[:, o][:, :, i]
         s_yy = self.covariances[:, o][:, :, o]
+        if not (
+            np.all(np.isfinite(self.weights))
+            and np.all(np.isfinite(self.means))
+            and np.all(np.isfinite(self.covariances))
+        ):
+            raise ValueError("GMR: weights, means and covariances must be finite")
+        # The input blocks must be invertible: check before inverting, naming the component.
+        sign, logdet = np.linalg.slogdet(s_xx)
+        eigenvalues = np.linalg.eigvalsh(s_xx)
+        scale = np.maximum(np.abs(eigenvalues).max(axis=1), np.finfo(float).tiny)
+        degenerate = (sign <= 0) | (eigenvalues.min(axis=1) <= 1e-12 * scale)
+        if np.any(degenerate):
+            k_bad = int(np.flatnonzero(degenerate)[0])
+            raise ValueError(
+                f"GMR: the input covariance of component {k_bad} is singular or not positive "
+                f"definite (eigenvalues {eigenvalues[k_bad].tolist()}); the inputs of that "
+                "component do not vary: fit with a regularisation (reg_covar) or fewer components"
+            )
         # Per component: gain A_k = S_yx S_xx^-1 and the conditional covariance (constant in x).
         self._s_xx_inv = np.linalg.inv(s_xx)
         self._gain = s_yx @ self._s_xx_inv
         self._cond_cov = s_yy - self._gain @ np.swapaxes(s_yx, 1, 2)
-        sign, logdet = np.linalg.slogdet(s_xx)
-        if np.any(sign <= 0):
-            raise ValueError("GMR: an input covariance block is not positive definite")
         self._log_norm = np.log(self.weights) - 0.5 * (logdet + i.size * np.log(2 * np.pi))
 
     @classmethod

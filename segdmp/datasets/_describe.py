@@ -32,16 +32,13 @@ key                         meaning
                             labels (:mod:`segdmp.cnn._windows`: 1000-sample windows, stride 10)
 =========================== ==================================================================
 
-``pick-place-v1`` is not made of split folders: its one folder holds ``npz/``, ``csv/`` and one
-manifest (:mod:`segdmp.datasets._pick_place`). :func:`describe_split` recognises that manifest
-and describes the folder as the single split its manifest names (``"all"``): the
-demonstrations are the ``npz/`` recordings, while ``n_files``, ``n_missing`` and the byte counts
-cover every listed file (``npz/`` and ``csv/``).
+A one-folder dataset such as ``pick-place-v1`` (``npz/``, ``csv/`` and one manifest) is
+described as the single split its manifest names (``"all"``): the demonstrations are the
+``.npz`` recordings, while ``n_files``, ``n_missing`` and the byte counts cover every listed file.
 """
 
 from __future__ import annotations
 
-import json
 from collections import Counter
 from collections.abc import Iterable, Sequence
 from pathlib import Path
@@ -51,7 +48,7 @@ import numpy as np
 
 from segdmp.data import SAMPLE_RATE_HZ, Demonstration
 from segdmp.datasets._load import SplitFiles
-from segdmp.datasets._manifest import MANIFEST_NAME, DatasetError, read_manifest
+from segdmp.datasets._manifest import read_manifest
 
 __all__ = ["describe_split", "format_split_description"]
 
@@ -91,8 +88,7 @@ def _data_facts(
     if progress:
         from tqdm.auto import tqdm
 
-        # disable=None: no bar when stderr is not a terminal (logs, CI, pipes)
-        demos = tqdm(demos, total=n_demos, desc=desc, unit="demo", disable=None)
+        demos = tqdm(demos, total=n_demos, desc=desc, unit="demo")
     durations_s, insertion_durations_s, tasks = [], [], Counter()
     with_insertion = 0
     successes, n_with_outcome = 0, 0
@@ -131,28 +127,10 @@ def _data_facts(
     }
 
 
-def _is_pick_place_manifest(folder: Path) -> bool:
-    """True when ``folder/manifest.json`` is the single-folder manifest of ``pick-place-v1``."""
-    from segdmp.datasets._pick_place import PICK_PLACE_V1
-
-    try:
-        raw = json.loads((folder / MANIFEST_NAME).read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return False  # read_manifest gives the clear error
-    return isinstance(raw, dict) and raw.get("dataset") == PICK_PLACE_V1.name
-
-
 def _describe_folder(folder: Path, verify: bool, progress: bool) -> dict[str, Any]:
-    pick_place = _is_pick_place_manifest(folder)
-    if pick_place:
-        from segdmp.datasets._pick_place import read_pick_place_manifest
-
-        manifest = read_pick_place_manifest(folder)
-        demo_entries = [e for e in manifest["files"] if e.get("kind") == "npz"]
-    else:
-        manifest = read_manifest(folder)
-        demo_entries = manifest["files"]
+    manifest = read_manifest(folder)
     entries = manifest["files"]
+    n_demos = len([e for e in entries if e.get("kind", "npz") == "npz"])
     paths = [folder / e["file"] for e in entries]
     present = [path.is_file() for path in paths]
     sizes_on_disk = [path.stat().st_size for path, ok in zip(paths, present, strict=True) if ok]
@@ -163,35 +141,26 @@ def _describe_folder(folder: Path, verify: bool, progress: bool) -> dict[str, An
         "generator": manifest.get("generator"),
         "digest": manifest["digest"],
         "on_disk": all(present),
-        "n_demonstrations": len(demo_entries),
+        "n_demonstrations": n_demos,
         "n_files": len(entries),
         "n_missing": present.count(False),
         "bytes_on_disk": sum(sizes_on_disk),
     }
-    if all("bytes" in e for e in entries):
+    if all(e.get("bytes") is not None for e in entries):
         description["bytes_listed"] = sum(int(e["bytes"]) for e in entries)
     if not description["on_disk"]:
         # Published checksums only (or a partly deleted split): what the manifest records.
-        if demo_entries and all("task" in e for e in demo_entries):
-            tasks = Counter(str(e["task"]) for e in demo_entries)
+        summaries = [d.get("summary") or {} for d in manifest["demonstrations"]]
+        if summaries and all(s.get("task") is not None for s in summaries):
+            tasks = Counter(str(s["task"]) for s in summaries)
             description["by_task"] = dict(sorted(tasks.items()))
-        if demo_entries and all("n_insertions" in e for e in demo_entries):
-            description["with_insertion"] = sum(int(e["n_insertions"]) > 0 for e in demo_entries)
-            description["n_insertions"] = sum(int(e["n_insertions"]) for e in demo_entries)
+        if summaries and all(s.get("n_insertions") is not None for s in summaries):
+            description["with_insertion"] = sum(int(s["n_insertions"]) > 0 for s in summaries)
+            description["n_insertions"] = sum(int(s["n_insertions"]) for s in summaries)
         return description
-    if pick_place:
-        from segdmp.datasets._pick_place import verify_pick_place_v1
-
-        problems = verify_pick_place_v1(folder) if verify else []
-        if problems:
-            raise DatasetError(f"{folder}: {problems[0]}; run `segdmp dataset verify`")
-        demos: Iterable[Demonstration] = (
-            Demonstration.load(folder / e["file"]) for e in demo_entries
-        )
-    else:
-        demos = SplitFiles(folder, verify=verify)
+    demos = SplitFiles(folder, verify=verify)
     desc = f"describe {manifest['dataset']}/{description['split']}"
-    description.update(_data_facts(demos, len(demo_entries), progress, desc))
+    description.update(_data_facts(demos, len(demos), progress, desc))
     return description
 
 
@@ -207,12 +176,12 @@ def describe_split(
     ----------
     demos_or_folder : path or sequence of Demonstration
         A split folder (holds ``manifest.json`` and the ``.npz`` files it lists, as made by
-        ``segdmp dataset generate``), the ``pick-place-v1`` folder, or demonstrations already
+        ``segdmp dataset generate``), a one-folder dataset, or demonstrations already
         in memory (then the manifest's keys are ``None`` or left out).
     verify : bool
         Check every file's sha256 against the manifest before describing it.
     progress : bool
-        Show a tqdm bar over the demonstrations (only when stderr is a terminal).
+        Show a tqdm bar over the demonstrations.
 
     Returns
     -------

@@ -1,45 +1,64 @@
-"""Resumable, parallel, deterministic generation of a dataset split.
+"""Resumable, deterministic generation of a dataset split, spread over Dask workers.
 
-Each demonstration depends only on ``(recipe, split, index, seed)`` (see
-:func:`segdmp.datasets.demonstration_spec`), each is written by the worker that made it with an
-atomic rename, and the manifest is written last from the files' checksums, in index order. Hence:
+Each demonstration is a task, :func:`make_demonstration`: a pure function of the recipe, the
+split, its index and the master seed, which teaches it (trying the recipe's next attempt when
+one is rejected), labels it and returns the *bytes* of its files with their summary. The
+client (the process that called :func:`generate`) writes every file with an atomic rename,
+records it in a journal, and writes the manifest last, in index order. Hence:
 
-- the files and the manifest are byte-identical whatever ``jobs`` is;
-- an interrupted run (Ctrl-C, a killed job) leaves only complete files, and the next run skips
-  every file that is already on disk and verified (its checksum matches the previous manifest,
-  or it loads as a valid demonstration whose recorded spec is the one wanted);
-- left-over temporary files of a killed worker are removed at the start of the next run;
-- a manifest already in the folder is the published record: regenerated files must match its
-  checksums (else a :class:`DatasetError` and the manifest is left as it is), and its entries
-  beyond the ``n`` generated stay listed. So regenerating a split that ships as checksums only
-  (``insertion-v1/train``) and then ``segdmp dataset verify`` proves the files are the
-  published ones.
+- the files and the manifest are byte-identical whatever the number of workers, and whether
+  they run in this process, on a local cluster or on remote machines (a remote worker needs no
+  shared file system: its results come back to the client);
+- an interrupted run (Ctrl-C, SIGTERM, a killed job) leaves only complete files, and the next
+  run skips every demonstration whose files are on disk and verified: listed in the manifest
+  with the same sha256, or recorded in the journal of the unfinished run with the same spec
+  and sha256. A file in neither (edited, copied in, or written by something else) is made
+  again, never trusted; left-over temporary files are removed;
+- a worker that dies is replaced and its task run again (see :mod:`segdmp._parallel`), and a
+  result is written once, when it reaches the client;
+- a manifest already in the folder is the published record and is never changed, only
+  extended by demonstrations it does not list. When regenerated files have other bytes than
+  it lists (another environment), it stays as it is, the journal keeps what was made, and
+  :func:`segdmp.datasets.verify` tells whether the demonstrations are the same within
+  tolerance. So regenerating a split published as checksums only (``insertion-v1/train``)
+  and then verifying it proves the files are, or are not, the published ones.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
-import multiprocessing
-import pickle
-import signal
+import os
+import tempfile
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
-from segdmp._paths import datasets_dir
-from segdmp.data import Demonstration, DemonstrationError
+from segdmp._atomic import atomic_write_bytes
+from segdmp.data import Demonstration
 from segdmp.datasets._manifest import (
+    MANIFEST_NAME,
     DatasetError,
+    Journal,
+    demonstration_summary,
     file_sha256,
+    read_journal,
     read_manifest,
     write_manifest,
 )
-from segdmp.datasets._recipe import DemonstrationSpec, demonstration_spec, get_recipe
+from segdmp.datasets._recipe import DatasetRecipe, DemonstrationSpec, check_split, get_recipe
 
-__all__ = ["generate", "GenerationReport", "split_folder", "SIM_GENERATOR", "SYNTHETIC_GENERATOR"]
+__all__ = [
+    "generate",
+    "GenerationReport",
+    "MadeDemonstration",
+    "make_demonstration",
+    "split_folder",
+    "SIM_GENERATOR",
+    "SYNTHETIC_GENERATOR",
+]
 
 SIM_GENERATOR = "segdmp.sim"
 SYNTHETIC_GENERATOR = "synthetic"
@@ -54,13 +73,18 @@ class GenerationReport:
     Attributes
     ----------
     folder : Path
-        The split folder (holds the ``.npz`` files and ``manifest.json``).
+        The split folder (holds the files and ``manifest.json``).
     generated, skipped : int
         Demonstrations made in this run, and ones already on disk and verified.
     elapsed_s : float
         Wall time of this run.
     digest : str
-        The split's digest from the written manifest.
+        The split's digest from the manifest.
+    where : str
+        Where the tasks ran (this process, a local cluster, a scheduler's address).
+    differ_from_published : list of str
+        Demonstration files whose bytes differ from the manifest that was already in the
+        folder (kept as published); :func:`segdmp.datasets.verify` classifies them.
     """
 
     folder: Path
@@ -68,6 +92,8 @@ class GenerationReport:
     skipped: int
     elapsed_s: float
     digest: str
+    where: str = "this process"
+    differ_from_published: tuple[str, ...] = ()
 
     @property
     def seconds_per_demo(self) -> float:
@@ -75,42 +101,112 @@ class GenerationReport:
         return self.elapsed_s / self.generated if self.generated else float("nan")
 
 
-def split_folder(dataset: str, split: str, root: str | Path | None = None) -> Path:
-    """``root/split``, where ``root`` defaults to ``datasets/<dataset>`` of the kit."""
-    base = Path(root) if root is not None else datasets_dir() / dataset
-    return base / split
+@dataclasses.dataclass(frozen=True)
+class MadeDemonstration:
+    """What a task returns to the client: the bytes of its files and its manifest facts."""
+
+    index: int
+    files: dict[str, bytes]  # relative path -> bytes, in the spec's kind order
+    kinds: dict[str, str]  # relative path -> kind
+    record: dict[str, Any]
+    summary: dict[str, Any]
+
+
+def split_folder(dataset: str, split: str, root: str | Path) -> Path:
+    """The folder of ``split`` of ``dataset`` under the dataset folder ``root``."""
+    return get_recipe(dataset).split_folder(Path(root), split)
+
+
+def _sim_teach(task: str, style=None, **kwargs) -> Demonstration:
+    """:func:`segdmp.sim.teach` with the style given as data (imported only in the worker)."""
+    from segdmp.sim import DemonstratorStyle, teach
+
+    return teach(task, style=None if style is None else DemonstratorStyle(**style), **kwargs)
+
+
+def make_demonstration(
+    recipe: DatasetRecipe,
+    split: str,
+    index: int,
+    seed: int,
+    teach: Teach | None,
+    generator: str,
+) -> MadeDemonstration:
+    """Teach, label and serialise demonstration ``index``: one task of :func:`generate`.
+
+    Pure: depends only on its arguments. Writes nothing (the caller writes the files).
+
+    Raises
+    ------
+    DatasetError
+        When the recipe rejects every attempt.
+    """
+    teach_function = _sim_teach if teach is None else teach
+    rejected: list[dict[str, Any]] = []
+    for attempt in range(recipe.max_attempts):
+        spec = recipe.spec(split, index, seed, attempt)
+        demo = teach_function(**spec.teach)
+        if not isinstance(demo, Demonstration):
+            raise TypeError(
+                f"teach({spec.task!r}) returned {type(demo).__name__}, not Demonstration"
+            )
+        reason = recipe.rejection(demo)
+        if reason is None:
+            return _serialise(recipe, spec, recipe.label(demo, spec, generator, rejected))
+        rejected.append(dict(reason, attempt=attempt))
+    raise DatasetError(
+        f"{recipe.name} {split} {index}: no acceptable demonstration in "
+        f"{recipe.max_attempts} attempts ({rejected})"
+    )
+
+
+def _serialise(recipe: DatasetRecipe, spec: DemonstrationSpec, demo: Demonstration):
+    extra = recipe.extra_files(demo, spec)
+    files, kinds = {}, {}
+    for kind, relative in spec.files.items():
+        files[relative] = demo.to_bytes() if kind == "npz" else extra[kind]
+        kinds[relative] = kind
+    record = dict(demo.metadata["dataset_spec"])
+    return MadeDemonstration(spec.index, files, kinds, record, demonstration_summary(demo))
 
 
 def generate(
     dataset: str,
     split: str,
+    *,
+    out: str | Path,
     n: int | None = None,
     seed: int = 0,
-    out: str | Path | None = None,
     jobs: int = 1,
+    scheduler: str | None = None,
     teach: Teach | None = None,
     generator: str | None = None,
-    progress: bool = True,
+    progress: bool = False,
 ) -> GenerationReport:
-    """Generate demonstrations ``0 .. n-1`` of ``split`` into ``out/split``.
+    """Generate demonstrations ``0 .. n-1`` of ``split`` into the split folder under ``out``.
 
     Parameters
     ----------
     dataset : str
-        A recipe name, e.g. ``"insertion-v1"``.
-    split : {"train", "val", "test"}
+        A recipe name, e.g. ``"insertion-v1"`` or ``"pick-place-v1"``.
+    split : str
+        One of the recipe's splits (``"all"`` for ``pick-place-v1``).
+    out : path
+        The dataset folder; the split goes to ``recipe.split_folder(out, split)``. Required:
+        the kit's own ``datasets/`` is written only when it is named here.
     n : int, optional
-        Number of demonstrations; the recipe's size of the split by default.
+        Number of demonstrations; the recipe's size of the split by default, at most
+        ``recipe.max_demonstrations``.
     seed : int
         Master seed; demonstration ``i`` depends only on ``(split, i, seed)``.
-    out : path, optional
-        The dataset folder (default ``datasets/<dataset>``); files go to ``out/<split>/``.
     jobs : int
-        Worker processes (1 = in this process).
+        Worker processes of an embedded local Dask cluster (1 = in this process).
+    scheduler : str, optional
+        Address of an existing Dask scheduler (default ``DASK_SCHEDULER_ADDRESS`` when set).
     teach : callable, optional
-        ``teach(task, seed=, goal_offset_m=, goal_yaw_rad=, style=) -> Demonstration``; default
-        :func:`segdmp.sim.teach` (imported only when needed). With ``jobs > 1`` it must be a
-        module-level function (it is pickled by reference into the workers).
+        ``teach(task, seed=, goal_offset_m=, goal_yaw_rad=, style=) -> Demonstration``;
+        default :func:`segdmp.sim.teach` (imported only in the workers). Workers must be able
+        to import it (a module-level function).
     generator : str, optional
         Name recorded in the manifest; ``"segdmp.sim"`` for the default ``teach``, else the
         function's qualified name unless given.
@@ -120,221 +216,227 @@ def generate(
     Raises
     ------
     DatasetError
-        When the folder already holds a different split (other seed, recipe or generator).
+        When ``out`` cannot be written, or the folder already holds another split (other seed,
+        recipe or generator).
+    segdmp._parallel.ClusterError
+        When no scheduler answers at ``scheduler``.
     """
+    from segdmp._parallel import WorkPool
+
     recipe = get_recipe(dataset)
-    split_recipe = recipe.split(split)
-    n = split_recipe.n_demonstrations if n is None else int(n)
-    if n < 1:
-        raise ValueError(f"n must be >= 1, got {n}")
-    if jobs < 1:
-        raise ValueError(f"jobs must be >= 1, got {jobs}")
-    if seed < 0:
-        raise ValueError(f"seed must be >= 0, got {seed}")
+    size = check_split(recipe, split)
+    n = size if n is None else n
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= recipe.max_demonstrations:
+        raise ValueError(
+            f"n must be an integer in [1, {recipe.max_demonstrations}] for {recipe.name}, got {n!r}"
+        )
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
     if generator is None:
         generator = SIM_GENERATOR if teach is None else f"{teach.__module__}.{teach.__qualname__}"
-    if jobs > 1 and teach is not None:
-        try:
-            pickle.dumps(teach)
-        except Exception as err:
-            raise ValueError(
-                f"teach={teach!r} cannot be sent to worker processes ({err}); "
-                "use a module-level function or jobs=1"
-            ) from err
 
-    if teach is None:
-        _check_sim_tasks(recipe.tasks)
-
-    folder = split_folder(dataset, split, out)
-    folder.mkdir(parents=True, exist_ok=True)
-    for stale in folder.glob(".*.npz.*.tmp"):  # left by a killed worker
-        stale.unlink(missing_ok=True)
-
+    folder = recipe.split_folder(Path(out), split)
+    _check_writable(folder)
     header = {
         "dataset": recipe.name,
         "split": split,
         "seed": int(seed),
         "generator": generator,
-        "recipe": recipe.to_dict(),
         "recipe_digest": recipe.digest(),
     }
-    known = _previous_entries(folder, header)
-    specs = [demonstration_spec(recipe, split, i, seed) for i in range(n)]
+    published = _published_manifest(folder, header)
+    journal_entries = read_journal(folder, header)
+    _remove_temporary_files(folder)
+
+    listed = _listed_entries(published)
+    published_sha = {e["file"]: e["sha256"] for e in published["files"]} if published else {}
     entries: dict[int, dict[str, Any]] = {}
-    todo: list[DemonstrationSpec] = []
-    for spec in specs:
-        entry = _verified_entry(folder, spec, known.get(spec.file_name), generator)
+    todo: list[int] = []
+    for index in range(n):
+        spec = recipe.spec(split, index, seed)
+        entry = _verified_entry(folder, spec, journal_entries.get(index), listed.get(index))
         if entry is None:
-            todo.append(spec)
+            todo.append(index)
         else:
-            entries[spec.index] = entry
+            entries[index] = entry
 
+    pool = WorkPool(jobs=jobs, scheduler=scheduler)
     start = time.perf_counter()
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(total=n, initial=n - len(todo), desc=f"{dataset}/{split}", unit="demo")
-    work = [(spec, folder, teach, generator, recipe.dropped_fields) for spec in todo]
+    journal = Journal(folder, header)
     try:
-        if jobs == 1 or len(work) <= 1:
-            for item in work:
-                entry = _make_one(item)
-                entries[entry["spec"]["index"]] = entry
-                if bar is not None:
-                    bar.update(1)
-        else:
-            # spawn, not fork: the workers start clean (no copied pybullet/torch/tqdm threads).
-            # A worker that dies (e.g. a crash in the physics engine) raises BrokenProcessPool
-            # here instead of hanging the run.
-            executor = ProcessPoolExecutor(
-                max_workers=min(jobs, len(work)),
-                mp_context=multiprocessing.get_context("spawn"),
-                initializer=_ignore_sigint,
+        with pool if todo else contextlib.nullcontext(pool):
+            arguments = [(recipe, split, index, seed, teach, generator) for index in todo]
+            results = pool.map_unordered(
+                make_demonstration,
+                arguments,
+                progress=progress,
+                desc=f"{recipe.name}/{split}",
+                unit="demo",
             )
-            try:
-                futures = [executor.submit(_make_one, item) for item in work]
-                for future in as_completed(futures):
-                    entry = future.result()
-                    entries[entry["spec"]["index"]] = entry
-                    if bar is not None:
-                        bar.update(1)
-            except BaseException:
-                # Ctrl-C or a failure: stop now rather than wait for the demonstrations in
-                # flight (one can take a minute). Files are renamed into place only when
-                # complete, and the temporary files of killed workers are removed below.
-                for process in list(getattr(executor, "_processes", {}).values()):
-                    process.terminate()
-                raise
-            finally:
-                executor.shutdown(wait=True, cancel_futures=True)
+            for _, made in results:
+                entry = _write(folder, made)
+                journal.append(entry)
+                entries[made.index] = entry
     except BaseException:
-        for stale in folder.glob(".*.npz.*.tmp"):
-            stale.unlink(missing_ok=True)
+        journal.close()
+        _remove_temporary_files(folder)
         raise
-    finally:
-        if bar is not None:
-            bar.close()
     elapsed = time.perf_counter() - start
 
-    # A manifest already here is the published record: regenerated files must match it, and
-    # its entries beyond ``n`` stay (regenerating the first 140 files keeps all 1008 listed).
-    differ = [
-        entries[i]["file"]
-        for i in range(n)
-        if entries[i]["file"] in known
-        and known[entries[i]["file"]]["sha256"] != entries[i]["sha256"]
-    ]
+    differ = tuple(
+        sorted(
+            file["file"]
+            for entry in entries.values()
+            for file in entry["files_detail"]
+            if file["file"] in published_sha and published_sha[file["file"]] != file["sha256"]
+        )
+    )
     if differ:
+        journal.close()  # the journal keeps what was made here; the published record stays
+        digest = published["digest"]
+    elif published is not None and set(entries) <= set(listed):
+        journal.remove()
+        digest = published["digest"]
+    else:
+        manifest = _manifest(recipe, header, published, entries)
+        write_manifest(folder, manifest)
+        journal.remove()
+        digest = read_manifest(folder)["digest"]
+    return GenerationReport(
+        folder, len(todo), n - len(todo), elapsed, digest, pool.describe(), differ
+    )
+
+
+def _check_writable(folder: Path) -> None:
+    """Refuse, before any work, a folder that cannot be created or written."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".write-check.", suffix=".tmp", dir=folder)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as err:
         raise DatasetError(
-            f"{folder}: {len(differ)} regenerated file(s) differ from the published manifest "
-            f"({', '.join(differ[:3])}{', ...' if len(differ) > 3 else ''}): the simulator or a "
-            "dependency changed since it was published. The manifest is kept; to publish a new "
-            f"version, remove {folder / 'manifest.json'} and generate again"
-        )
-    listed = {entry["spec"]["index"]: entry for entry in known.values()}
-    listed.update(entries)
-    files = [listed[i] for i in sorted(listed)]
-    manifest = dict(header, n_demonstrations=len(files), files=files)
-    write_manifest(folder, manifest)
-    digest = read_manifest(folder)["digest"]
-    return GenerationReport(folder, len(todo), n - len(todo), elapsed, digest)
+            f"{folder}: cannot write the dataset there ({err.strerror or err})"
+        ) from err
 
 
-def _check_sim_tasks(tasks: tuple[str, ...]) -> None:
-    """Every recipe task must be a task of the simulated cell (imported only here)."""
-    import segdmp.sim
-
-    unknown = sorted(set(tasks) - set(segdmp.sim.TASKS))
-    if unknown:
-        raise DatasetError(
-            f"the recipe uses tasks {unknown} that segdmp.sim does not know "
-            f"(segdmp.sim.TASKS = {list(segdmp.sim.TASKS)})"
-        )
+def _remove_temporary_files(folder: Path) -> None:
+    for stale in [*folder.glob(".*.tmp"), *folder.glob("*/.*.tmp")]:  # a killed writer's
+        with contextlib.suppress(OSError):
+            stale.unlink()
 
 
-def _ignore_sigint() -> None:
-    # Workers leave Ctrl-C to the parent, which stops the pool cleanly.
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-def _previous_entries(folder: Path, header: dict[str, Any]) -> dict[str, dict[str, Any]]:
-    """Entries of an existing manifest of the same split; an error if it is another split."""
-    if not (folder / "manifest.json").exists():
-        return {}
+def _published_manifest(folder: Path, header: dict[str, Any]) -> dict[str, Any] | None:
+    """The manifest already in the folder, if any; an error if it is another split."""
+    if not (folder / MANIFEST_NAME).exists():
+        return None
     manifest = read_manifest(folder)
-    for key in ("dataset", "split", "seed", "generator", "recipe_digest"):
-        if manifest.get(key) != header[key]:
+    for key, value in header.items():
+        if manifest.get(key) != value:
             raise DatasetError(
-                f"{folder / 'manifest.json'}: this folder holds a split made with "
-                f"{key}={manifest.get(key)!r}, not {header[key]!r}; use another --out or "
+                f"{folder / MANIFEST_NAME}: this folder holds a split made with "
+                f"{key}={manifest.get(key)!r}, not {value!r}; use another --out or "
                 "remove the folder"
             )
-    return {entry["file"]: entry for entry in manifest["files"]}
+    return manifest
+
+
+def _listed_entries(published: dict[str, Any] | None) -> dict[int, dict[str, Any]]:
+    """The published demonstrations by index, each with its file entries."""
+    if published is None:
+        return {}
+    by_index: dict[int, list[dict[str, Any]]] = {}
+    for file in published["files"]:
+        by_index.setdefault(int(file["index"]), []).append(file)
+    return {
+        int(entry["index"]): dict(entry, files_detail=by_index.get(int(entry["index"]), []))
+        for entry in published["demonstrations"]
+    }
 
 
 def _verified_entry(
-    folder: Path, spec: DemonstrationSpec, known: dict[str, Any] | None, generator: str
+    folder: Path, spec: DemonstrationSpec, *candidates: dict[str, Any] | None
 ) -> dict[str, Any] | None:
-    """The manifest entry of a file already on disk and verified, else None."""
-    path = folder / spec.file_name
-    if not path.is_file():
+    """The first candidate entry (journal, manifest) whose files are on disk, made for this
+    spec and with the recorded sha256; None when there is none (the demonstration is made)."""
+    names = list(spec.files.values())
+    if not all((folder / name).is_file() for name in names):
         return None
-    if known is not None and known.get("spec") == spec.to_dict():
-        if file_sha256(path) == known["sha256"]:
-            return known
-        return None
+    for entry in candidates:
+        if entry is None or [f["file"] for f in entry["files_detail"]] != names:
+            continue
+        record = entry.get("spec")
+        if record is None:  # a first-format pick-place manifest: the file names its spec
+            record = _file_record(folder / spec.file_name)
+        if not _same_demonstration(record, spec):
+            continue
+        if all(file_sha256(folder / f["file"]) == f["sha256"] for f in entry["files_detail"]):
+            return entry
+    return None
+
+
+def _same_demonstration(record: dict[str, Any] | None, spec: DemonstrationSpec) -> bool:
+    # The identity of a demonstration; the rest of its record (attempt, rejected attempts)
+    # follows from it and the recipe, which the manifest header pins.
+    if not isinstance(record, dict):
+        return False
+    keys = [k for k in ("dataset", "split", "index", "seed") if k in spec.record]
+    return all(record.get(k) == spec.record[k] for k in keys)
+
+
+def _file_record(path: Path) -> dict[str, Any] | None:
+    from segdmp.data import DemonstrationError
+
     try:
-        demo = Demonstration.load(path)
+        return Demonstration.load(path).metadata.get("dataset_spec")
     except DemonstrationError:
         return None
-    if demo.metadata.get("dataset_spec") != spec.to_dict():
-        return None
-    if demo.metadata.get("generator") != generator:
-        return None
-    return _entry(path.name, path.read_bytes(), demo, spec)
 
 
-def _entry(name: str, data: bytes, demo: Demonstration, spec: DemonstrationSpec) -> dict:
-    iv = demo.insertion_intervals
+def _write(folder: Path, made: MadeDemonstration) -> dict[str, Any]:
+    files = []
+    for relative, data in made.files.items():
+        atomic_write_bytes(folder / relative, data)
+        files.append(
+            {
+                "file": relative,
+                "sha256": hashlib.sha256(data).hexdigest(),
+                "bytes": len(data),
+                "index": made.index,
+                "kind": made.kinds[relative],
+            }
+        )
     return {
-        "file": name,
-        "sha256": hashlib.sha256(data).hexdigest(),
-        "bytes": len(data),
-        "task": spec.task,
-        "n_samples": demo.n_samples,
-        "n_insertions": 0 if iv is None else int(len(iv)),
-        "spec": spec.to_dict(),
+        "index": made.index,
+        "spec": made.record,
+        "summary": made.summary,
+        "files": [f["file"] for f in files],
+        "files_detail": files,
     }
 
 
-def _make_one(
-    item: tuple[DemonstrationSpec, Path, Teach | None, str, tuple[str, ...]],
+def _manifest(
+    recipe: DatasetRecipe,
+    header: dict[str, Any],
+    published: dict[str, Any] | None,
+    entries: dict[int, dict[str, Any]],
 ) -> dict[str, Any]:
-    """Make, label and write one demonstration; return its manifest entry."""
-    from segdmp._atomic import atomic_write_bytes
+    """The manifest of the published entries plus the ones made or verified here."""
+    from segdmp._environment import provenance
 
-    spec, folder, teach, generator, dropped_fields = item
-    if teach is None:
-        from segdmp.sim import teach  # the simulated cell: pybullet, imported only here
-    demo = teach(
-        spec.task,
-        seed=spec.demonstrator_seed,
-        goal_offset_m=spec.goal_offset_m,
-        goal_yaw_rad=spec.goal_yaw_rad,
-        style=None,
+    # listed entries stay as published; entries made or verified here are added
+    chosen = {**entries, **_listed_entries(published)}
+    demonstrations = {
+        index: {k: entry[k] for k in ("index", "spec", "summary", "files")}
+        for index, entry in chosen.items()
+    }
+    files = {index: entry["files_detail"] for index, entry in chosen.items()}
+    order = sorted(demonstrations)
+    return dict(
+        header,
+        recipe=recipe.to_dict(),
+        environment=provenance() if published is None else published.get("environment"),
+        n_demonstrations=len(order),
+        demonstrations=[demonstrations[i] for i in order],
+        files=[file for i in order for file in files[i]],
     )
-    if not isinstance(demo, Demonstration):
-        raise TypeError(f"teach({spec.task!r}) returned {type(demo).__name__}, not Demonstration")
-    for field in ("force_N", "torque_Nm", "linear_velocity_mps", "insertion_intervals"):
-        if getattr(demo, field) is None:
-            raise DemonstrationError(
-                f"teach({spec.task!r}, seed={spec.demonstrator_seed}) gave no '{field}'; "
-                "a dataset demonstration needs F/T, velocity and insertion labels"
-            )
-    metadata = dict(demo.metadata, dataset_spec=spec.to_dict(), generator=generator)
-    dropped = {name: None for name in dropped_fields}
-    demo = demo.replace(metadata=metadata, source=str(folder / spec.file_name), **dropped)
-    data = demo.to_bytes()
-    atomic_write_bytes(folder / spec.file_name, data)
-    return _entry(spec.file_name, data, demo, spec)

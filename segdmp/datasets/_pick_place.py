@@ -16,9 +16,10 @@ smoothness, aim accuracy, hesitation), each teaching ``pick-place`` once, shippe
   while the gripper actuates** (the logging gaps of the report's logs);
 - ``manifest.json``: sha256 and size of every file, and the recipe (:data:`PICK_PLACE_V1`).
 
-Everything is a pure function of ``(seed, demonstrator index)``: the same command gives the same
-bytes, whatever ``jobs`` is, and an interrupted run resumes (finished files whose content is
-verified are kept).
+The dataset is one folder, described as its single split ``"all"``. It is made, verified and
+loaded by the same generator, verifier and loader as every dataset
+(:func:`segdmp.datasets.generate`, :func:`~segdmp.datasets.verify`,
+:func:`~segdmp.datasets.load` with ``kind="csv"`` for the pose logs).
 """
 
 from __future__ import annotations
@@ -26,41 +27,28 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import multiprocessing
-import signal
-import time
+import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from segdmp.data import Demonstration, DemonstrationError
-from segdmp.datasets._manifest import (
-    MANIFEST_FORMAT,
-    MANIFEST_NAME,
-    DatasetError,
-    file_sha256,
-    files_digest,
-    write_manifest,
-)
+from segdmp.datasets._manifest import DatasetError
+from segdmp.datasets._recipe import DemonstrationSpec, check_split, register_recipe
 
 __all__ = [
     "PICK_PLACE_V1",
     "DROPPED_FIELDS",
     "PickPlaceRecipe",
-    "PickPlaceReport",
-    "generate_pick_place_v1",
-    "pick_place_v1_demonstration",
     "pose_log_of",
-    "write_pick_place_pose_log",
+    "pose_log_csv",
     "demo_name",
     "gripper_logging_gaps",
-    "read_pick_place_manifest",
-    "verify_pick_place_v1",
-    "load_pick_place_v1",
 ]
 
 _SEED_SALT = 0x50504C31  # "PPL1": keeps these streams apart from other datasets' seeds
+_SPLIT = "all"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -105,6 +93,85 @@ class PickPlaceRecipe:
     max_duration_s: float = 60.0
     max_attempts: int = 4
 
+    @property
+    def max_demonstrations(self) -> int:
+        return self.n_demonstrations
+
+    @property
+    def split_sizes(self) -> dict[str, int]:
+        return {_SPLIT: self.n_demonstrations}
+
+    def split_folder(self, root: Path, split: str) -> Path:
+        """The dataset folder itself: ``npz/``, ``csv/`` and one manifest."""
+        check_split(self, split)
+        return Path(root)
+
+    def spec(self, split: str, index: int, seed: int, attempt: int = 0) -> DemonstrationSpec:
+        """Demonstrator ``index`` (0-based), attempt ``attempt``, for the master ``seed``.
+
+        The demonstrator's style comes from ``(seed, index)``; :func:`segdmp.sim.teach` runs with
+        a seed from ``(seed, index, attempt)``.
+        """
+        from segdmp.sim import DemonstratorStyle
+
+        check_split(self, split)
+        if not 0 <= int(index) < self.n_demonstrations:
+            raise ValueError(
+                f"demonstrator index must be in [0, {self.n_demonstrations}), got {index}"
+            )
+        if seed < 0:
+            raise ValueError(f"seed must be >= 0, got {seed}")
+        style_rng = np.random.default_rng(np.random.SeedSequence([_SEED_SALT, seed, index]))
+        style = dataclasses.asdict(DemonstratorStyle.random(style_rng))
+        teach_seed = int(
+            np.random.SeedSequence([_SEED_SALT, seed, index, attempt]).generate_state(1)[0] >> 1
+        )
+        name = demo_name(index)
+        record = {
+            "dataset": self.name,
+            "index": int(index),
+            "name": name,
+            "seed": int(seed),
+            "attempt": int(attempt),
+            "task": self.task,
+            "teach_seed": teach_seed,
+            "style": style,
+        }
+        teach = {"task": self.task, "seed": teach_seed, "style": style}
+        files = {"npz": f"npz/{name}.npz", "csv": f"csv/{name}.csv"}
+        return DemonstrationSpec(self.name, split, int(index), int(seed), record, teach, files)
+
+    def rejection(self, demo: Demonstration) -> dict[str, Any] | None:
+        """A failed attempt, or one longer than ``max_duration_s`` (a stalled placement)."""
+        outcome = demo.metadata.get("outcome", {})
+        if outcome.get("success") and demo.duration_s <= self.max_duration_s:
+            return None
+        return {"duration_s": round(demo.duration_s, 3), "failure": outcome.get("failure")}
+
+    def label(
+        self,
+        demo: Demonstration,
+        spec: DemonstrationSpec,
+        generator: str,
+        rejected: list[dict[str, Any]],
+    ) -> Demonstration:
+        """The file's demonstration: spec (with the rejected attempts) in the metadata."""
+        record = dict(spec.to_dict(), rejected_attempts=list(rejected))
+        metadata = dict(
+            demo.metadata,
+            dataset_spec=record,
+            generator=generator,
+            dropped_fields=list(DROPPED_FIELDS),
+        )
+        # the simulator's internals stay out of the shipped files (size); teach() with the
+        # spec's teach_seed and style gives them back
+        dropped = dict.fromkeys(DROPPED_FIELDS)
+        return demo.replace(metadata=metadata, source=spec.file_name, **dropped)
+
+    def extra_files(self, demo: Demonstration, spec: DemonstrationSpec) -> dict[str, bytes]:
+        """``{"csv": ...}``: the ROS logger's pose log of the demonstration."""
+        return {"csv": pose_log_csv(demo, self)}
+
     def to_dict(self) -> dict[str, Any]:
         return json.loads(json.dumps(dataclasses.asdict(self)))
 
@@ -117,91 +184,10 @@ class PickPlaceRecipe:
 DROPPED_FIELDS = ("angular_velocity_radps", "human_force_N", "joint_positions_rad")
 """Fields of :func:`segdmp.sim.teach`'s record that the shipped ``.npz`` files leave out."""
 
-PICK_PLACE_V1 = PickPlaceRecipe()
-"""The published recipe of ``pick-place-v1``."""
-
 
 def demo_name(index: int) -> str:
     """``demo01`` ... ``demo11`` (1-based, as the report's demonstrations)."""
     return f"demo{index + 1:02d}"
-
-
-def _check_index(index: int, recipe: PickPlaceRecipe) -> None:
-    if not 0 <= int(index) < recipe.n_demonstrations:
-        raise ValueError(
-            f"demonstrator index must be in [0, {recipe.n_demonstrations}), got {index}"
-        )
-
-
-def _spec(index: int, seed: int, attempt: int, recipe: PickPlaceRecipe) -> dict[str, Any]:
-    """The arguments of :func:`segdmp.sim.teach` for one demonstrator and attempt."""
-    from segdmp.sim import DemonstratorStyle
-
-    style_rng = np.random.default_rng(np.random.SeedSequence([_SEED_SALT, seed, index]))
-    style = DemonstratorStyle.random(style_rng)
-    teach_seed = int(
-        np.random.SeedSequence([_SEED_SALT, seed, index, attempt]).generate_state(1)[0] >> 1
-    )
-    return {
-        "dataset": recipe.name,
-        "index": int(index),
-        "name": demo_name(index),
-        "seed": int(seed),
-        "attempt": int(attempt),
-        "task": recipe.task,
-        "teach_seed": teach_seed,
-        "style": dataclasses.asdict(style),
-    }
-
-
-def pick_place_v1_demonstration(
-    index: int, seed: int = 0, recipe: PickPlaceRecipe = PICK_PLACE_V1
-) -> Demonstration:
-    """Demonstration ``index`` (0-based) of ``pick-place-v1``, made by the simulated cell.
-
-    The demonstrator's style comes from ``(seed, index)``; :func:`segdmp.sim.teach` runs with a
-    seed from ``(seed, index, attempt)``, and an attempt that fails or lasts longer than
-    ``recipe.max_duration_s`` is discarded for the next one. The spec actually used is stored
-    in ``metadata["dataset_spec"]``.
-
-    Raises
-    ------
-    DatasetError
-        When no attempt of ``recipe.max_attempts`` succeeds.
-    """
-    from segdmp.sim import DemonstratorStyle, teach
-
-    _check_index(index, recipe)
-    if seed < 0:
-        raise ValueError(f"seed must be >= 0, got {seed}")
-    rejected = []
-    for attempt in range(recipe.max_attempts):
-        spec = _spec(index, seed, attempt, recipe)
-        demo = teach(recipe.task, seed=spec["teach_seed"], style=DemonstratorStyle(**spec["style"]))
-        outcome = demo.metadata.get("outcome", {})
-        if outcome.get("success") and demo.duration_s <= recipe.max_duration_s:
-            spec["rejected_attempts"] = rejected
-            metadata = dict(
-                demo.metadata,
-                dataset_spec=spec,
-                generator="segdmp.sim",
-                dropped_fields=list(DROPPED_FIELDS),
-            )
-            # the simulator's internals stay out of the shipped files (size); teach() with
-            # the spec's teach_seed and style gives them back
-            dropped = dict.fromkeys(DROPPED_FIELDS)
-            return demo.replace(metadata=metadata, source=f"{demo_name(index)}.npz", **dropped)
-        rejected.append(
-            {
-                "attempt": attempt,
-                "duration_s": round(demo.duration_s, 3),
-                "failure": outcome.get("failure"),
-            }
-        )
-    raise DatasetError(
-        f"{recipe.name} {demo_name(index)}: no successful demonstration in "
-        f"{recipe.max_attempts} attempts ({rejected})"
-    )
 
 
 def gripper_logging_gaps(
@@ -240,7 +226,7 @@ def gripper_logging_gaps(
 def pose_log_of(
     demo: Demonstration,
     rng: np.random.Generator,
-    recipe: PickPlaceRecipe = PICK_PLACE_V1,
+    recipe: PickPlaceRecipe | None = None,
 ) -> tuple[Demonstration, np.ndarray]:
     """What a ROS pose logger records of ``demo``: sparser, jittered, with gripper gaps.
 
@@ -255,6 +241,7 @@ def pose_log_of(
     kept : (M,) int array
         Indices of the logged samples in ``demo``.
     """
+    recipe = PICK_PLACE_V1 if recipe is None else recipe
     blocked = gripper_logging_gaps(demo, rng, recipe.gap_extra_s)
     candidates = np.arange(0, demo.n_samples, recipe.log_stride)
     lost = rng.random(candidates.size) < recipe.log_drop_probability
@@ -287,10 +274,8 @@ def _log_rng(index: int, seed: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence([_SEED_SALT, seed, index, 7]))
 
 
-def write_pick_place_pose_log(
-    path: str | Path, demo: Demonstration, recipe: PickPlaceRecipe = PICK_PLACE_V1
-) -> Path:
-    """Write the ROS-logger CSV of a ``pick-place-v1`` demonstration (atomically).
+def pose_log_csv(demo: Demonstration, recipe: PickPlaceRecipe) -> bytes:
+    """The ROS-logger CSV of a ``pick-place-v1`` demonstration, as bytes.
 
     The logger's randomness (lost messages, latency, gap lengths) and the wall-clock start come
     from the ``seed`` and ``index`` in ``demo.metadata["dataset_spec"]``, so the same
@@ -303,281 +288,10 @@ def write_pick_place_pose_log(
         raise DatasetError(f"{demo.source}: not a {recipe.name} demonstration (no dataset_spec)")
     index, seed = int(spec["index"]), int(spec["seed"])
     log, _ = pose_log_of(demo, _log_rng(index, seed), recipe)
-    return write_pose_log(path, log, start_time=_start_time(index, seed))
+    with tempfile.TemporaryDirectory(prefix="segdmp-pose-log-") as folder:
+        path = write_pose_log(Path(folder) / "log.csv", log, start_time=_start_time(index, seed))
+        return path.read_bytes()
 
 
-@dataclasses.dataclass(frozen=True)
-class PickPlaceReport:
-    """What :func:`generate_pick_place_v1` did.
-
-    Attributes
-    ----------
-    folder : Path
-    generated, skipped : int
-        Demonstrations simulated in this run, and ones already on disk and verified.
-    elapsed_s : float
-    digest : str
-        The manifest's digest over every file.
-    """
-
-    folder: Path
-    generated: int
-    skipped: int
-    elapsed_s: float
-    digest: str
-
-
-def _header(seed: int, recipe: PickPlaceRecipe) -> dict[str, Any]:
-    return {
-        "dataset": recipe.name,
-        "split": "all",
-        "seed": int(seed),
-        "generator": "segdmp.sim",
-        "recipe": recipe.to_dict(),
-        "recipe_digest": recipe.digest(),
-    }
-
-
-def _reusable_npz(path: Path, index: int, seed: int) -> Demonstration | None:
-    """The demonstration on disk if it is complete and was made for ``(seed, index)``."""
-    if not path.is_file():
-        return None
-    try:
-        demo = Demonstration.load(path)
-    except DemonstrationError:
-        return None
-    spec = demo.metadata.get("dataset_spec", {})
-    if spec.get("index") != index or spec.get("seed") != seed:
-        return None
-    if spec.get("dataset") != PICK_PLACE_V1.name:
-        return None
-    return demo
-
-
-def _make_one(item: tuple[int, int, Path, PickPlaceRecipe]) -> int:
-    """Simulate demonstrator ``index`` and write its ``.npz`` and ``.csv``; return ``index``."""
-    index, seed, folder, recipe = item
-    demo = pick_place_v1_demonstration(index, seed, recipe)
-    demo.save(folder / "npz" / f"{demo_name(index)}.npz")
-    write_pick_place_pose_log(folder / "csv" / f"{demo_name(index)}.csv", demo, recipe)
-    return index
-
-
-def _ignore_sigint() -> None:
-    # Workers leave Ctrl-C to the parent, which terminates the pool cleanly.
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-def generate_pick_place_v1(
-    out_dir: str | Path,
-    seed: int = 0,
-    jobs: int = 1,
-    progress: bool = True,
-    recipe: PickPlaceRecipe = PICK_PLACE_V1,
-) -> PickPlaceReport:
-    """Make ``pick-place-v1`` in ``out_dir`` (``npz/``, ``csv/``, ``manifest.json``).
-
-    Parameters
-    ----------
-    out_dir : path
-        The dataset folder (the shipped one is ``datasets/pick-place-v1``).
-    seed : int
-        Master seed (the shipped set uses 0).
-    jobs : int
-        Worker processes; the files are byte-identical whatever it is.
-    progress : bool
-        Show a tqdm bar (one step per demonstrator).
-
-    Notes
-    -----
-    Resumable: an ``.npz`` already on disk that loads and was made for this ``(seed, index)``
-    is kept (its ``.csv`` is rewritten from it, which is cheap and deterministic); every file
-    is written atomically and the manifest last, so an interrupted run leaves only complete
-    files.
-
-    Raises
-    ------
-    DatasetError
-        When ``out_dir`` holds a manifest of another seed or recipe.
-    """
-    if jobs < 1:
-        raise ValueError(f"jobs must be >= 1, got {jobs}")
-    if seed < 0:
-        raise ValueError(f"seed must be >= 0, got {seed}")
-    folder = Path(out_dir)
-    header = _header(seed, recipe)
-    manifest_path = folder / MANIFEST_NAME
-    if manifest_path.is_file():
-        previous = read_pick_place_manifest(folder)
-        for key in ("dataset", "seed", "recipe_digest"):
-            if previous.get(key) != header[key]:
-                raise DatasetError(
-                    f"{manifest_path}: this folder holds {previous.get('dataset')} made with "
-                    f"{key}={previous.get(key)!r}, not {header[key]!r}; use another folder"
-                )
-    for sub in ("npz", "csv"):
-        (folder / sub).mkdir(parents=True, exist_ok=True)
-        for stale in (folder / sub).glob(".*.tmp"):  # left by a killed worker
-            stale.unlink(missing_ok=True)
-
-    todo = []
-    for index in range(recipe.n_demonstrations):
-        npz = folder / "npz" / f"{demo_name(index)}.npz"
-        demo = _reusable_npz(npz, index, seed)
-        if demo is None:
-            todo.append(index)
-        else:
-            write_pick_place_pose_log(folder / "csv" / f"{demo_name(index)}.csv", demo, recipe)
-
-    start = time.perf_counter()
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(
-            total=recipe.n_demonstrations,
-            initial=recipe.n_demonstrations - len(todo),
-            desc=recipe.name,
-            unit="demo",
-        )
-    work = [(index, seed, folder, recipe) for index in todo]
-    try:
-        if jobs == 1 or len(work) <= 1:
-            for item in work:
-                _make_one(item)
-                if bar is not None:
-                    bar.update(1)
-        else:
-            pool = multiprocessing.get_context("spawn").Pool(
-                min(jobs, len(work)), initializer=_ignore_sigint
-            )
-            try:
-                for _ in pool.imap_unordered(_make_one, work, chunksize=1):
-                    if bar is not None:
-                        bar.update(1)
-                pool.close()
-            except BaseException:
-                pool.terminate()
-                raise
-            finally:
-                pool.join()
-    finally:
-        if bar is not None:
-            bar.close()
-    elapsed = time.perf_counter() - start
-
-    files = []
-    for index in range(recipe.n_demonstrations):
-        for kind in ("npz", "csv"):
-            relative = f"{kind}/{demo_name(index)}.{kind}"
-            path = folder / relative
-            files.append(
-                {
-                    "file": relative,
-                    "sha256": file_sha256(path),
-                    "bytes": path.stat().st_size,
-                    "kind": kind,
-                    "index": index,
-                }
-            )
-    demos = [
-        Demonstration.load(folder / "npz" / f"{demo_name(i)}.npz")
-        for i in range(recipe.n_demonstrations)
-    ]
-    summary = [
-        {
-            "name": demo_name(i),
-            "duration_s": round(d.duration_s, 3),
-            "n_samples_125hz": d.n_samples,
-            "style": d.metadata["dataset_spec"]["style"],
-            "teach_seed": d.metadata["dataset_spec"]["teach_seed"],
-            "attempt": d.metadata["dataset_spec"]["attempt"],
-        }
-        for i, d in enumerate(demos)
-    ]
-    write_manifest(folder, dict(header, demonstrations=summary, files=files))
-    digest = read_pick_place_manifest(folder)["digest"]
-    return PickPlaceReport(folder, len(todo), recipe.n_demonstrations - len(todo), elapsed, digest)
-
-
-def read_pick_place_manifest(folder: str | Path) -> dict[str, Any]:
-    """Read and check ``folder/manifest.json`` of ``pick-place-v1``.
-
-    Raises
-    ------
-    DatasetError
-        When it is missing, not JSON, of another format, or its digest does not match its file
-        list.
-    """
-    path = Path(folder) / MANIFEST_NAME
-    if not path.is_file():
-        raise DatasetError(f"{path}: no manifest; run generate_pick_place_v1 first")
-    try:
-        manifest = json.loads(path.read_text(encoding="utf-8"))
-    except ValueError as err:
-        raise DatasetError(f"{path}: not valid JSON ({err})") from err
-    if not isinstance(manifest, dict) or manifest.get("format") != MANIFEST_FORMAT:
-        raise DatasetError(f"{path}: not a {MANIFEST_FORMAT} manifest")
-    for key in ("dataset", "seed", "recipe_digest", "files", "digest"):
-        if key not in manifest:
-            raise DatasetError(f"{path}: missing key {key!r}")
-    for k, entry in enumerate(manifest["files"]):
-        name = entry.get("file", "") if isinstance(entry, dict) else ""
-        parts = Path(name).parts
-        if len(parts) != 2 or parts[0] not in ("npz", "csv") or ".." in parts:
-            raise DatasetError(f"{path}: files[{k}] names {name!r}, not npz/<f> or csv/<f>")
-    if manifest["digest"] != files_digest(manifest["files"]):
-        raise DatasetError(f"{path}: 'digest' does not match the listed file checksums")
-    return manifest
-
-
-def verify_pick_place_v1(folder: str | Path) -> list[str]:
-    """Recompute every listed file's sha256; return the problems (empty when all match)."""
-    folder = Path(folder)
-    problems = []
-    for entry in read_pick_place_manifest(folder)["files"]:
-        path = folder / entry["file"]
-        if not path.is_file():
-            problems.append(f"{entry['file']}: missing")
-        elif file_sha256(path) != entry["sha256"]:
-            problems.append(f"{entry['file']}: sha256 differs from the manifest")
-    return problems
-
-
-def load_pick_place_v1(
-    kind: str = "csv", folder: str | Path | None = None, verify: bool = True
-) -> tuple[list[Demonstration], list[str]]:
-    """The eleven demonstrations of ``pick-place-v1`` and their names (``demo01`` ...).
-
-    Parameters
-    ----------
-    kind : {"csv", "npz"}
-        ``"csv"``: the pose logs, read with :func:`segdmp.io.read_pose_log` (time and pose
-        only, ~41.7 Hz, gripper gaps); ``"npz"``: the 125 Hz simulator recordings.
-    folder : path, optional
-        The dataset folder; default ``datasets/pick-place-v1`` of the kit.
-    verify : bool
-        Check each file's sha256 against the manifest first.
-
-    Raises
-    ------
-    DatasetError
-        When the manifest is missing or a file is missing or differs from it.
-    """
-    from segdmp._paths import datasets_dir
-    from segdmp.io import read_pose_log
-
-    if kind not in ("csv", "npz"):
-        raise ValueError(f"kind must be 'csv' or 'npz', got {kind!r}")
-    folder = Path(folder) if folder is not None else datasets_dir() / PICK_PLACE_V1.name
-    entries = [e for e in read_pick_place_manifest(folder)["files"] if e.get("kind") == kind]
-    demos, names = [], []
-    for entry in entries:
-        path = folder / entry["file"]
-        if not path.is_file():
-            raise DatasetError(f"{path}: listed in the manifest but missing")
-        if verify and file_sha256(path) != entry["sha256"]:
-            raise DatasetError(f"{path}: sha256 differs from the manifest (file changed?)")
-        demos.append(read_pose_log(path) if kind == "csv" else Demonstration.load(path))
-        names.append(path.stem)
-    return demos, names
+PICK_PLACE_V1 = register_recipe(PickPlaceRecipe())
+"""The published recipe of ``pick-place-v1``."""

@@ -1,150 +1,138 @@
-"""The recipe of a demonstration dataset: which tasks, in which proportion, for which split.
+"""The protocol every dataset recipe implements, and the registry of the kit's recipes.
 
-Everything that decides the content of a dataset lives here as data, so the datasheet
-(``datasets/README.md``) can cite it and a test can check it. A demonstration depends only on
-``(recipe, split, index, seed)`` through :func:`demonstration_spec`, which is why the generated
-files are identical whatever the number of worker processes.
+A recipe is data plus a few pure functions. The generator, the manifest reader, the verifier,
+the loader and the describer know nothing about a particular dataset: they ask its recipe.
 
-Split design (after the paper, Sec. VI-A: 1008 training and 58 test demonstrations):
+- ``name``, ``split_sizes`` (split name -> published size; a new version adds splits such as
+  ``test-ood`` here, not in the generator) and ``max_demonstrations`` (the largest index + 1
+  a split may have);
+- :meth:`~DatasetRecipe.spec`: the :class:`DemonstrationSpec` of demonstration ``index`` of a
+  split for a master seed and an attempt number. It carries the record stored in the file's
+  ``metadata["dataset_spec"]`` and in the manifest, the keyword arguments of the teach function
+  (``task``, ``seed``, ``goal_offset_m``, ``goal_yaw_rad``, ``style``: data, not code), and the
+  relative path of every file the demonstration is written to;
+- :meth:`~DatasetRecipe.rejection`: why a taught demonstration is not kept (then the next
+  attempt is taught, up to ``max_attempts``), or None;
+- :meth:`~DatasetRecipe.label`: the file's demonstration (metadata added, fields dropped);
+- :meth:`~DatasetRecipe.extra_files`: further files made from it (``pick-place-v1``'s pose
+  logs), keyed by the file kinds of the spec;
+- :meth:`~DatasetRecipe.split_folder`, :meth:`~DatasetRecipe.to_dict`,
+  :meth:`~DatasetRecipe.digest`.
 
-- Splits are by demonstration, never by window (stride-10 windows of one demonstration overlap
-  99 %).
-- Each split draws its demonstrator seeds from its own disjoint range, so no simulated
-  demonstrator of the test split ever appears in training.
-- Goal offsets are drawn from a grid of 10 mm x 10 mm cells on the bench; each cell belongs to
-  exactly one split (a fixed pattern, see :func:`goal_cell_split`), so every split spans the
-  whole workspace but the test goal poses lie in cells that training never visited. The goal
-  yaw is drawn per demonstration from the same range for every split.
+Every method depends only on its arguments, so a demonstration depends only on
+``(recipe, split, index, seed)``, whichever process or machine makes it.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import json
 from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, Protocol, runtime_checkable
 
-import numpy as np
+from segdmp.data import Demonstration
 
 __all__ = [
     "DatasetRecipe",
-    "SplitRecipe",
     "DemonstrationSpec",
-    "INSERTION_V1",
     "RECIPES",
     "get_recipe",
-    "demonstration_spec",
-    "goal_cell_split",
+    "register_recipe",
+    "DEMONSTRATION_KIND",
 ]
 
-SPLITS = ("train", "val", "test")
+DEMONSTRATION_KIND = "npz"
+"""The file kind of the :class:`~segdmp.data.Demonstration` file every spec names."""
 
 
 @dataclasses.dataclass(frozen=True)
-class SplitRecipe:
-    """How one split is made.
+class DemonstrationSpec:
+    """Everything that decides one demonstration of a dataset.
 
     Attributes
     ----------
-    n_demonstrations : int
-        The published size of the split.
-    task_cycle : tuple of (task, count)
-        Proportions as integer counts in one cycle: every consecutive block of
-        ``sum(count)`` demonstrations holds exactly these tasks, in a seeded random order.
-    demonstrator_seed_range : (int, int)
-        Half-open range ``[low, high)`` of the simulator's demonstrator seeds for this split;
-        the ranges of different splits are disjoint.
+    dataset, split : str
+    index : int
+        0-based position in the split.
+    seed : int
+        The master seed of the split.
+    record : mapping
+        JSON-ready description, stored as ``metadata["dataset_spec"]`` and in the manifest.
+    teach : mapping
+        Keyword arguments of the teach function (``segdmp.sim.teach`` or a stand-in with its
+        interface); ``style`` is a mapping of :class:`segdmp.sim.DemonstratorStyle` fields or
+        None.
+    files : mapping of str to str
+        File kind -> path relative to the split folder; ``files["npz"]`` is the demonstration.
     """
 
-    n_demonstrations: int
-    task_cycle: tuple[tuple[str, int], ...]
-    demonstrator_seed_range: tuple[int, int]
+    dataset: str
+    split: str
+    index: int
+    seed: int
+    record: Mapping[str, Any]
+    teach: Mapping[str, Any]
+    files: Mapping[str, str]
 
     @property
-    def cycle_length(self) -> int:
-        return sum(count for _, count in self.task_cycle)
+    def task(self) -> str:
+        return str(self.teach["task"])
 
-    def task_fractions(self) -> dict[str, float]:
-        """Share of each task in the split (exact for every full cycle)."""
-        total = self.cycle_length
-        return {task: count / total for task, count in self.task_cycle}
+    @property
+    def file_name(self) -> str:
+        """The demonstration file, relative to the split folder."""
+        return self.files[DEMONSTRATION_KIND]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON-ready record (tuples become lists), as stored in files and manifests."""
+        return json.loads(json.dumps(dict(self.record)))
 
 
-@dataclasses.dataclass(frozen=True)
-class DatasetRecipe:
-    """A named dataset: its splits and the goal-pose distribution.
-
-    Attributes
-    ----------
-    name : str
-        The dataset's name and folder under ``datasets/``.
-    splits : mapping of split name to :class:`SplitRecipe`
-    goal_offset_range_m : float
-        Goal offsets ``(dx, dy)`` are drawn within ``[-r, r]`` metres of the task's nominal
-        goal; ``dz = 0`` (the fixture sits on the bench).
-    goal_cell_m : float
-        Edge of the grid cells that are assigned to splits.
-    goal_yaw_range_rad : float
-        Goal yaw drawn uniformly in ``[-r, r]`` radians.
-    insertion_tasks : tuple of str
-        The tasks whose demonstrations contain an insertion (the rest contain none).
-    dropped_fields : tuple of str
-        Optional :class:`~segdmp.data.Demonstration` fields of the simulator's record that the
-        files leave out, to keep the dataset small.
-    """
+@runtime_checkable
+class DatasetRecipe(Protocol):
+    """What the generator, manifest, verifier, loader and describer need of a dataset."""
 
     name: str
-    splits: Mapping[str, SplitRecipe]
-    goal_offset_range_m: float
-    goal_cell_m: float
-    goal_yaw_range_rad: float
-    insertion_tasks: tuple[str, ...]
-    dropped_fields: tuple[str, ...] = ()
+    max_attempts: int
+    max_demonstrations: int
 
     @property
-    def tasks(self) -> tuple[str, ...]:
-        """Every task used by any split, sorted."""
-        return tuple(sorted({t for s in self.splits.values() for t, _ in s.task_cycle}))
+    def split_sizes(self) -> Mapping[str, int]: ...
 
-    def split(self, split: str) -> SplitRecipe:
-        if split not in self.splits:
-            raise ValueError(
-                f"dataset {self.name!r} has no split {split!r}; choose one of {sorted(self.splits)}"
-            )
-        return self.splits[split]
+    def spec(self, split: str, index: int, seed: int, attempt: int = 0) -> DemonstrationSpec: ...
 
-    def to_dict(self) -> dict:
-        """A JSON-ready description (written into every manifest)."""
-        return json.loads(json.dumps(dataclasses.asdict(self)))
+    def rejection(self, demo: Demonstration) -> str | None: ...
 
-    def digest(self) -> str:
-        """sha256 of the canonical JSON of the recipe: changes whenever the recipe changes."""
-        text = json.dumps(self.to_dict(), sort_keys=True)
-        return hashlib.sha256(text.encode()).hexdigest()
+    def label(
+        self,
+        demo: Demonstration,
+        spec: DemonstrationSpec,
+        generator: str,
+        rejected: list[dict[str, Any]],
+    ) -> Demonstration: ...
+
+    def extra_files(self, demo: Demonstration, spec: DemonstrationSpec) -> dict[str, bytes]: ...
+
+    def split_folder(self, root: Path, split: str) -> Path: ...
+
+    def to_dict(self) -> dict[str, Any]: ...
+
+    def digest(self) -> str: ...
 
 
-_WORKPIECES = ("square-peg", "usb", "usb-b", "pipe", "ring")
-# One cycle of 14: two insertions of each of the five workpieces of segdmp.sim (10/14), two
-# pick-and-place onto a shelf without insertion and two put-downs on the bench (the paper's main
-# source of false positives).
-_CYCLE = (*((w, 2) for w in _WORKPIECES), ("pick-place", 2), ("put-down", 2))
+RECIPES: dict[str, DatasetRecipe] = {}
+"""The kit's datasets by name (filled by :func:`register_recipe`)."""
 
-INSERTION_V1 = DatasetRecipe(
-    name="insertion-v1",
-    splits={
-        "train": SplitRecipe(1008, _CYCLE, (0, 1_000_000)),
-        "val": SplitRecipe(96, _CYCLE, (1_000_000, 2_000_000)),
-        "test": SplitRecipe(58, _CYCLE, (2_000_000, 3_000_000)),
-    },
-    goal_offset_range_m=0.05,
-    goal_cell_m=0.01,
-    goal_yaw_range_rad=float(np.deg2rad(15.0)),
-    insertion_tasks=_WORKPIECES,
-    # Simulator internals no detector uses (as pick-place-v1 leaves out): ~40 % smaller files.
-    dropped_fields=("angular_velocity_radps", "human_force_N", "joint_positions_rad"),
-)
 
-RECIPES: dict[str, DatasetRecipe] = {INSERTION_V1.name: INSERTION_V1}
+def register_recipe(recipe: DatasetRecipe) -> DatasetRecipe:
+    """Add ``recipe`` to :data:`RECIPES` (a name may be registered once)."""
+    if not isinstance(recipe, DatasetRecipe):
+        raise TypeError(f"{recipe!r} does not implement the DatasetRecipe protocol")
+    if recipe.name in RECIPES and RECIPES[recipe.name] is not recipe:
+        raise ValueError(f"a dataset called {recipe.name!r} is already registered")
+    RECIPES[recipe.name] = recipe
+    return recipe
 
 
 def get_recipe(name: str) -> DatasetRecipe:
@@ -154,86 +142,11 @@ def get_recipe(name: str) -> DatasetRecipe:
     return RECIPES[name]
 
 
-@dataclasses.dataclass(frozen=True)
-class DemonstrationSpec:
-    """Everything that decides one demonstration (the arguments of ``segdmp.sim.teach``)."""
-
-    dataset: str
-    split: str
-    index: int
-    seed: int
-    task: str
-    demonstrator_seed: int
-    goal_offset_m: tuple[float, float, float]
-    goal_yaw_rad: float
-
-    @property
-    def file_name(self) -> str:
-        return f"{self.index:05d}.npz"
-
-    def to_dict(self) -> dict:
-        """JSON-ready (tuples become lists), as stored in file metadata and manifests."""
-        return json.loads(json.dumps(dataclasses.asdict(self)))
-
-
-def goal_cell_split(ix: int, iy: int) -> str:
-    """The split that owns goal cell ``(ix, iy)``.
-
-    A fixed pattern of period 10 along the diagonal: ``(ix + 3 iy) mod 10`` is 0 for test, 1 for
-    validation and 2..9 for training, so 10 % of the cells are test cells spread evenly over the
-    workspace, and no cell is shared.
-    """
-    code = (ix + 3 * iy) % 10
-    return "test" if code == 0 else "val" if code == 1 else "train"
-
-
-def demonstration_spec(
-    recipe: DatasetRecipe, split: str, index: int, seed: int
-) -> DemonstrationSpec:
-    """The specification of demonstration ``index`` of ``split`` for the master ``seed``.
-
-    Depends only on its arguments. The task comes from the split's task cycle (a seeded
-    permutation of each cycle, so proportions are exact per cycle); the demonstrator seed from
-    the split's own range; the goal offset from a cell the split owns.
-    """
-    split_recipe = recipe.split(split)
-    if index < 0 or seed < 0:
-        raise ValueError(f"index and seed must be >= 0, got index={index}, seed={seed}")
-    split_code = SPLITS.index(split) if split in SPLITS else len(SPLITS)
-    cycle_tasks = [task for task, count in split_recipe.task_cycle for _ in range(count)]
-    cycle, slot = divmod(index, len(cycle_tasks))
-    order = np.random.default_rng([seed, split_code, cycle, 0]).permutation(len(cycle_tasks))
-    task = cycle_tasks[int(order[slot])]
-
-    rng = np.random.default_rng([seed, split_code, index, 1])
-    low, high = split_recipe.demonstrator_seed_range
-    demonstrator_seed = int(rng.integers(low, high))
-    cells = _split_cells(recipe, split)
-    ix, iy = cells[int(rng.integers(len(cells)))]
-    cell = recipe.goal_cell_m
-    dx, dy = (np.array([ix, iy], dtype=float) + rng.uniform(0.0, 1.0, size=2)) * cell
-    yaw = float(rng.uniform(-recipe.goal_yaw_range_rad, recipe.goal_yaw_range_rad))
-    return DemonstrationSpec(
-        dataset=recipe.name,
-        split=split,
-        index=int(index),
-        seed=int(seed),
-        task=task,
-        demonstrator_seed=demonstrator_seed,
-        goal_offset_m=(round(float(dx), 6), round(float(dy), 6), 0.0),
-        goal_yaw_rad=round(yaw, 6),
-    )
-
-
-def _split_cells(recipe: DatasetRecipe, split: str) -> list[tuple[int, int]]:
-    # Cells (ix, iy) cover [ix * cell, (ix + 1) * cell) inside [-range, range).
-    n_half = int(round(recipe.goal_offset_range_m / recipe.goal_cell_m))
-    cells = [
-        (ix, iy)
-        for ix in range(-n_half, n_half)
-        for iy in range(-n_half, n_half)
-        if goal_cell_split(ix, iy) == split
-    ]
-    if not cells:
-        raise ValueError(f"dataset {recipe.name!r}: split {split!r} owns no goal cell")
-    return cells
+def check_split(recipe: DatasetRecipe, split: str) -> int:
+    """The published size of ``split``; a clear error for a split the recipe does not have."""
+    sizes = recipe.split_sizes
+    if split not in sizes:
+        raise ValueError(
+            f"dataset {recipe.name!r} has no split {split!r}; choose one of {sorted(sizes)}"
+        )
+    return int(sizes[split])

@@ -17,7 +17,7 @@ and reported under both axes (the cell is deterministic, so a second run would r
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +40,8 @@ __all__ = [
 ]
 
 DEFAULT_OFFSETS_MM = (-15.0, -10.0, -5.0, 0.0, 5.0, 10.0, 15.0)
+MAX_OFFSET_MM = 50.0
+"""Targets further than this from the taught one leave the bench area the cell models."""
 _AXES = {"x": np.array([1.0, 0.0, 0.0]), "y": np.array([0.0, 1.0, 0.0])}
 
 
@@ -116,6 +118,15 @@ def execute_primitive(
     return outcome, error, executed
 
 
+def _replay(primitive: TaskPrimitive, task: str, offset_m: np.ndarray, seed: int):
+    """One replay of Experiment 2: a pure task for :class:`segdmp._parallel.WorkPool`.
+
+    Returns only what a record needs (small enough to travel back from a remote worker).
+    """
+    outcome, error, executed = execute_primitive(primitive, task, offset_m, seed=seed)
+    return bool(outcome.success), outcome.failure, error, float(outcome.peak_force_N), executed
+
+
 def run_generalization(
     demo: Demonstration | None = None,
     task: str = "usb",
@@ -124,7 +135,9 @@ def run_generalization(
     axes: Sequence[str] = ("x", "y"),
     methods: Sequence[str] = ("regular", "segmented"),
     n_kernels: int = 50,
-    progress: Callable | None = None,
+    progress: bool = False,
+    jobs: int = 1,
+    scheduler: str | None = None,
 ) -> tuple[Demonstration, list[GeneralizationRecord]]:
     """Teach once (or use ``demo``), then replay both methods at every offset.
 
@@ -132,49 +145,72 @@ def run_generalization(
     ----------
     demo : Demonstration, optional
         The taught insertion; default ``segdmp.sim.teach(task, seed=seed)``.
-    progress : callable, optional
-        Wraps the list of runs for a progress bar (e.g. ``tqdm``).
+    progress : bool
+        Show a tqdm bar over the replays.
+    jobs, scheduler
+        Where the replays run (:class:`segdmp._parallel.WorkPool`): in this process
+        (``jobs=1``), on a local Dask cluster of ``jobs`` workers, or on the cluster at
+        ``scheduler``; each replay is a pure function of the primitive, offset and seed, so the
+        records are the same wherever they run.
 
     Returns
     -------
     demo, records
     """
     from segdmp import sim
+    from segdmp._parallel import WorkPool
 
     for axis in axes:
         if axis not in _AXES:
             raise ValueError(f"axes: {axis!r} is not one of {sorted(_AXES)}")
-    if demo is None:
-        demo = sim.teach(task, seed=seed)
-    segmentation = segment_task(demo)
+    for offset_mm in offsets_mm:
+        if not np.isfinite(offset_mm) or abs(offset_mm) > MAX_OFFSET_MM:
+            raise ValueError(
+                f"offsets_mm: {offset_mm!r} is not a finite offset within "
+                f"+-{MAX_OFFSET_MM:g} mm of the taught target"
+            )
     learners = {"segmented": learn_segmented, "regular": learn_regular}
     unknown = set(methods) - set(learners)
     if unknown:
         raise ValueError(f"methods: unknown {sorted(unknown)}; use {sorted(learners)}")
+    if demo is None:
+        demo = sim.teach(task, seed=seed)
+    segmentation = segment_task(demo)
     primitives = {
         m: learners[m](demo, segmentation, n_kernels * (5 if m == "regular" else 1))
         for m in methods
     }
     runs = [(m, 0.0, None) for m in methods]
     runs += [(m, o, a) for a in axes for o in offsets_mm if o != 0.0 for m in methods]
+    arguments = [
+        (
+            primitives[method],
+            task,
+            np.zeros(3) if axis is None else _AXES[axis] * offset_mm / 1000.0,
+            seed,
+        )
+        for method, offset_mm, axis in runs
+    ]
     records: list[GeneralizationRecord] = []
-    iterator = progress(runs) if progress else runs
-    for method, offset_mm, axis in iterator:
-        offset = np.zeros(3) if axis is None else _AXES[axis] * offset_mm / 1000.0
-        outcome, error, executed = execute_primitive(primitives[method], task, offset, seed=seed)
-        for record_axis in [axis] if axis else [a for a in axes]:
-            records.append(
-                GeneralizationRecord(
-                    axis=record_axis,
-                    offset_mm=float(offset_mm),
-                    method=method,
-                    success=bool(outcome.success),
-                    failure=outcome.failure,
-                    insertion_path_error_mm=None if error is None else 1000.0 * error,
-                    peak_force_N=float(outcome.peak_force_N),
-                    executed_path_m=executed,
+    with WorkPool(jobs=jobs, scheduler=scheduler) as pool:
+        results = pool.map_unordered(
+            _replay, arguments, progress=progress, desc="replays", unit="run"
+        )
+        for position, (success, failure, error, peak_force_N, executed) in results:
+            method, offset_mm, axis = runs[position]
+            for record_axis in [axis] if axis else list(axes):
+                records.append(
+                    GeneralizationRecord(
+                        axis=record_axis,
+                        offset_mm=float(offset_mm),
+                        method=method,
+                        success=success,
+                        failure=failure,
+                        insertion_path_error_mm=None if error is None else 1000.0 * error,
+                        peak_force_N=peak_force_N,
+                        executed_path_m=executed,
+                    )
                 )
-            )
     records.sort(key=lambda r: (r.axis, r.method, r.offset_mm))
     return demo, records
 

@@ -55,6 +55,12 @@ SAMPLE_RATE_HZ = 125.0
 # Quaternions further than this from unit norm are rejected rather than silently normalised.
 _UNIT_TOLERANCE = 1e-6
 
+MAX_MEMBER_BYTES = 256 * 2**20
+"""Largest array a demonstration file may hold: 256 MiB is 2.5 hours of a 125 Hz (N, 3)
+float64 signal, so a larger member is damaged or hostile and is refused before it is read."""
+MAX_MEMBERS = 64
+"""A demonstration has 14 arrays at most; an archive with more members is not one."""
+
 
 class DemonstrationError(ValueError):
     """A demonstration (or its file) is malformed. The message names the file, field and problem."""
@@ -327,6 +333,7 @@ class Demonstration:
             raise DemonstrationError(f"{path}: no such demonstration file")
         if not zipfile.is_zipfile(path):
             raise DemonstrationError(f"{path}: not a readable .npz file (not a zip archive)")
+        _check_members(path)
         try:
             with np.load(path, allow_pickle=False) as npz:
                 members = {key: npz[key] for key in npz.files}
@@ -361,6 +368,52 @@ class Demonstration:
             except ValueError as err:
                 raise DemonstrationError(f"{source}: field 'metadata_json' is not JSON") from err
         return cls(source=source, **kwargs)
+
+
+def _check_members(path: Path) -> None:
+    """Refuse an archive whose members would be too large, from the headers alone.
+
+    The zip directory gives each member's unpacked size, and each ``.npy`` header its shape
+    and dtype: both are checked before numpy allocates or reads an array.
+    """
+    try:
+        with zipfile.ZipFile(path) as archive:
+            infos = archive.infolist()
+            if len(infos) > MAX_MEMBERS:
+                raise DemonstrationError(
+                    f"{path}: {len(infos)} members, more than a demonstration file has "
+                    f"({MAX_MEMBERS}); refused"
+                )
+            for info in infos:
+                name = info.filename
+                if info.file_size > MAX_MEMBER_BYTES:
+                    raise DemonstrationError(
+                        f"{path}: member {name!r} unpacks to {info.file_size} bytes, more than "
+                        f"the {MAX_MEMBER_BYTES} a demonstration array may have; refused "
+                        "without reading it"
+                    )
+                if not name.endswith(".npy"):
+                    raise DemonstrationError(f"{path}: member {name!r} is not a .npy array")
+                with archive.open(info) as member:
+                    version = np.lib.format.read_magic(member)
+                    if version == (1, 0):
+                        shape, _, dtype = np.lib.format.read_array_header_1_0(member)
+                    else:
+                        shape, _, dtype = np.lib.format.read_array_header_2_0(member)
+                if dtype.hasobject:
+                    raise DemonstrationError(
+                        f"{path}: member {name!r} holds pickled objects, which are refused"
+                    )
+                n_bytes = int(np.prod(shape, dtype=np.float64)) * dtype.itemsize
+                if n_bytes > info.file_size:
+                    raise DemonstrationError(
+                        f"{path}: member {name!r} claims shape {shape} ({n_bytes} bytes) in a "
+                        f"member of {info.file_size} bytes; the file is damaged"
+                    )
+    except DemonstrationError:
+        raise
+    except Exception as err:  # zipfile.BadZipFile, a truncated or malformed .npy header, ...
+        raise DemonstrationError(f"{path}: not a readable .npz file ({err})") from err
 
 
 def _as_array(value: Any, name: str, where: str, dtype: type) -> np.ndarray:

@@ -20,14 +20,7 @@ def _demos(split: str, n: int):
     out = []
     for i in range(n):
         spec = ds.demonstration_spec(ds.INSERTION_V1, split, i, 0)
-        out.append(
-            ds.synthetic_teach(
-                spec.task,
-                seed=spec.demonstrator_seed,
-                goal_offset_m=spec.goal_offset_m,
-                goal_yaw_rad=spec.goal_yaw_rad,
-            )
-        )
+        out.append(ds.synthetic_teach(**spec.teach))
     return out
 
 
@@ -246,7 +239,8 @@ def test_cli_train_and_evaluate(tmp_path, capsys, monkeypatch):
     report = json.loads(capsys.readouterr().out)
     for key in CNN_EVALUATE_KEYS:
         assert key in report
-    expected = sum(e["n_insertions"] for e in ds.read_manifest(tmp_path / "test")["files"])
+    manifest = ds.read_manifest(tmp_path / "test")
+    expected = sum(e["summary"]["n_insertions"] for e in manifest["demonstrations"])
     assert report["tp"] + report["fn"] == report["n_true"] == expected > 0
     assert "baseline" in report
     assert main(["cnn", "evaluate", "--data", str(tmp_path), "--weights", str(weights)]) == 0

@@ -8,7 +8,6 @@ import signal
 import subprocess
 import sys
 import time
-from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +23,7 @@ RECIPE = ds.INSERTION_V1
 
 
 def _cell(spec: ds.DemonstrationSpec) -> tuple[int, int]:
-    dx, dy, _ = spec.goal_offset_m
+    dx, dy, _ = spec.teach["goal_offset_m"]
     return int(np.floor(dx / RECIPE.goal_cell_m)), int(np.floor(dy / RECIPE.goal_cell_m))
 
 
@@ -60,9 +59,9 @@ def test_goal_cells_belong_to_exactly_one_split():
 def test_spec_uses_only_its_split_seeds_and_cells(split, index, seed):
     spec = ds.demonstration_spec(RECIPE, split, index, seed)
     low, high = RECIPE.split(split).demonstrator_seed_range
-    assert low <= spec.demonstrator_seed < high
+    assert low <= spec.teach["seed"] == spec.record["demonstrator_seed"] < high
     assert ds.goal_cell_split(*_cell(spec)) == split
-    assert abs(spec.goal_yaw_rad) <= RECIPE.goal_yaw_range_rad
+    assert abs(spec.teach["goal_yaw_rad"]) <= RECIPE.goal_yaw_range_rad
     assert spec == ds.demonstration_spec(RECIPE, split, index, seed)  # pure function
 
 
@@ -81,6 +80,17 @@ def test_unknown_names_give_clear_errors():
         ds.get_recipe("nope")
     with pytest.raises(ValueError, match="no split 'holdout'"):
         ds.demonstration_spec(RECIPE, "holdout", 0, 0)
+
+
+def test_every_recipe_implements_the_protocol_as_data():
+    for recipe in ds.RECIPES.values():
+        assert isinstance(recipe, ds.DatasetRecipe)
+        for split, size in recipe.split_sizes.items():
+            spec = recipe.spec(split, 0, 0)
+            assert spec.dataset == recipe.name and spec.split == split and size >= 1
+            assert spec.file_name == spec.files["npz"] and spec.teach["task"] == spec.task
+            assert json.loads(json.dumps(spec.to_dict())) == spec.to_dict()
+            assert recipe.digest() == recipe.digest()
 
 
 # -- the synthetic demonstrator ------------------------------------------------------------------
@@ -125,7 +135,7 @@ def _generate(out, n=6, jobs=1, seed=0, **kw):
         seed=seed,
         out=out,
         jobs=jobs,
-        teach=ds.synthetic_teach,
+        teach=kw.pop("teach", ds.synthetic_teach),
         generator="synthetic",
         progress=False,
         **kw,
@@ -133,16 +143,80 @@ def _generate(out, n=6, jobs=1, seed=0, **kw):
 
 
 def _file_bytes(folder):
-    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if not p.name.startswith(".")}
 
 
-def test_generation_is_byte_identical_whatever_the_job_count(tmp_path):
+@pytest.fixture(scope="module")
+def cluster():
+    """An in-process Dask LocalCluster of 2 worker processes (one thread each, 127.0.0.1)."""
+    from distributed import LocalCluster
+
+    with LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        host="127.0.0.1",
+        scheduler_kwargs={"dashboard": False},
+    ) as local:
+        yield local
+
+
+def test_a_local_cluster_of_two_workers_gives_the_bytes_of_jobs_1(tmp_path, cluster):
     one = _generate(tmp_path / "one", jobs=1)
-    two = _generate(tmp_path / "two", jobs=2)
+    two = _generate(tmp_path / "two", scheduler=cluster.scheduler_address)
     assert one.generated == two.generated == 6
-    assert _file_bytes(one.folder) == _file_bytes(two.folder)
+    assert one.where == "this process" and cluster.scheduler_address in two.where
+    assert _file_bytes(one.folder) == _file_bytes(two.folder)  # the manifest too
     assert one.digest == two.digest
     assert _generate(tmp_path / "three", seed=1).digest != one.digest
+
+
+def _teach_killing_its_worker_once(task, marker_folder, **kwargs):
+    """Kills the worker process the first time it runs for each demonstrator seed."""
+    marker = Path(marker_folder) / f"{kwargs['seed']}.died"
+    if not marker.exists():
+        marker.write_text("x")
+        os._exit(3)  # as a segfault in the physics engine would
+    return ds.synthetic_teach(task, **kwargs)
+
+
+def test_a_worker_that_dies_is_replaced_and_no_file_is_lost_or_doubled(tmp_path, cluster):
+    import functools
+
+    markers = tmp_path / "markers"
+    markers.mkdir()
+    teach = functools.partial(_teach_killing_its_worker_once, marker_folder=str(markers))
+    report = ds.generate(
+        "insertion-v1",
+        "test",
+        n=3,
+        out=tmp_path / "killed",
+        teach=teach,
+        generator="synthetic",
+        scheduler=cluster.scheduler_address,
+    )
+    assert report.generated == 3 and len(list(markers.iterdir())) == 3  # each died once
+    reference = _generate(tmp_path / "clean", n=3)
+    assert _file_bytes(report.folder) == _file_bytes(reference.folder)
+    assert ds.verify(report.folder).ok
+
+
+def test_a_scheduler_address_with_nothing_listening_fails_at_once(tmp_path, capsys):
+    import socket
+
+    from segdmp._parallel import CONNECT_TIMEOUT_S, ClusterError
+
+    with socket.socket() as probe:  # a free port, closed again: nothing listens there
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    start = time.monotonic()
+    with pytest.raises(ClusterError, match=f"no Dask scheduler answers at .*:{port}"):
+        _generate(tmp_path, n=2, scheduler=f"tcp://127.0.0.1:{port}")
+    assert time.monotonic() - start < CONNECT_TIMEOUT_S + 10
+    args = ["dataset", "generate", "insertion-v1", "--split", "test", "--n", "2"]
+    args += ["--out", str(tmp_path), "--generator", "synthetic"]
+    assert main(args + ["--scheduler", f"tcp://127.0.0.1:{port}"]) == 2
+    assert "no Dask scheduler answers" in capsys.readouterr().err
+    assert not list((tmp_path / "test").glob("*.npz"))
 
 
 def test_generation_resumes_and_repairs(tmp_path):
@@ -155,33 +229,49 @@ def test_generation_resumes_and_repairs(tmp_path):
     damaged = bytearray((folder / "00004.npz").read_bytes())
     damaged[-100] ^= 0xFF
     (folder / "00004.npz").write_bytes(bytes(damaged))
-    (folder / ".00001.npz.abc.tmp").write_bytes(b"half a file")  # a killed worker's leftover
+    (folder / ".00001.npz.abc.tmp").write_bytes(b"half a file")  # a killed writer's leftover
     repaired = _generate(tmp_path)
     assert (repaired.generated, repaired.skipped) == (2, 4)
     assert _file_bytes(folder) == reference
-    # without the manifest, files are verified from their own metadata
-    (folder / "manifest.json").unlink()
-    rebuilt = _generate(tmp_path)
-    assert (rebuilt.generated, rebuilt.skipped) == (0, 6)
-    assert _file_bytes(folder) == reference
-    # growing the split keeps the first files
+    assert not list(folder.glob(".*"))  # no temporary file, no journal once the manifest is
+    # growing the split keeps the first files and lists the new ones
     grown = _generate(tmp_path, n=8)
     assert (grown.generated, grown.skipped) == (2, 6)
+    assert [e["index"] for e in ds.read_manifest(folder)["demonstrations"]] == list(range(8))
 
 
-def test_regenerated_files_must_match_the_published_manifest(tmp_path):
+def test_resume_before_a_manifest_rechecks_files_it_did_not_record(tmp_path):
+    reference = _file_bytes(_generate(tmp_path / "clean", n=3).folder)
+    folder = tmp_path / "test"
+    folder.mkdir()
+    # an edited demonstration of the right spec, copied in before any manifest or journal
+    demo = Demonstration.load(tmp_path / "clean" / "test" / "00001.npz")
+    edited = demo.replace(force_N=demo.force_N * 2.0)
+    edited.save(folder / "00001.npz")
+    report = _generate(tmp_path, n=3)
+    assert (report.generated, report.skipped) == (3, 0)  # made again, not trusted
+    assert _file_bytes(folder) == reference
+
+
+def test_regenerating_with_other_bytes_keeps_the_published_manifest(tmp_path):
     from segdmp.datasets._manifest import write_manifest
 
     folder = _generate(tmp_path, n=4).folder
     published = ds.read_manifest(folder)
-    # the published record says 00001.npz had other bytes (as after a change to the simulator)
+    # the published record says 00001.npz had other bytes (as made in another environment)
     published["files"][1]["sha256"] = "0" * 64
     write_manifest(folder, published)
     before = (folder / "manifest.json").read_bytes()
     (folder / "00001.npz").unlink()
-    with pytest.raises(ds.DatasetError, match=r"1 regenerated file\(s\) differ .*00001\.npz"):
-        _generate(tmp_path, n=4)
+    report = _generate(tmp_path, n=4)
+    assert report.differ_from_published == ("00001.npz",)
     assert (folder / "manifest.json").read_bytes() == before  # the published record stays
+    again = _generate(tmp_path, n=4)  # the journal keeps what was made: nothing to redo
+    assert (again.generated, again.skipped) == (0, 4)
+    verified = ds.verify(folder)
+    assert verified.verdict.startswith("same demonstrations within tolerance")
+    (check,) = [c for c in verified.checks if c.status != ds.SAME_BYTES]
+    assert check.name == "00001.npz" and check.status == ds.WITHIN_TOLERANCE
 
 
 def test_regenerating_part_of_a_split_keeps_its_published_entries(tmp_path):
@@ -192,14 +282,13 @@ def test_regenerating_part_of_a_split_keeps_its_published_entries(tmp_path):
     report = _generate(tmp_path, n=2)  # only the first two files
     assert (report.generated, report.skipped) == (1, 1)
     assert (folder / "manifest.json").read_bytes() == before
-    assert not ds.verify(folder, progress=False).ok  # 00002 and 00003 are still missing
+    assert ds.verify(folder).verdict == "missing files"  # 00002 and 00003 are still missing
 
 
 def test_verify_data_compares_with_the_published_split(tmp_path, monkeypatch, capsys):
     import shutil
 
     from segdmp import _paths
-    from segdmp.cli import main
 
     published_root = tmp_path / "datasets"
     _generate(published_root / "insertion-v1", n=2)
@@ -207,21 +296,85 @@ def test_verify_data_compares_with_the_published_split(tmp_path, monkeypatch, ca
     same = tmp_path / "same"
     shutil.copytree(published_root / "insertion-v1" / "test", same / "test")
     assert main(["dataset", "verify", "insertion-v1", "--data", str(same)]) == 0
-    assert "same as the published split" in capsys.readouterr().out
-    # the same split regenerated with other bytes (consistent with its own manifest)
+    out = capsys.readouterr().out
+    assert "same bytes" in out and "the same as the published one" in out
+    # the same split regenerated elsewhere with other bytes (consistent with its own manifest)
     from segdmp.datasets._manifest import write_manifest
 
     changed = ds.read_manifest(same / "test")
-    data = (same / "test" / "00000.npz").read_bytes() + b"\0"
-    (same / "test" / "00000.npz").write_bytes(data)
+    demo = Demonstration.load(same / "test" / "00000.npz")
+    n = demo.n_samples
+    demo.slice(0, n - 3).save(same / "test" / "00000.npz")  # 3 samples shorter
     changed["files"][0]["sha256"] = ds.file_sha256(same / "test" / "00000.npz")
-    changed["files"][0]["bytes"] = len(data)
     write_manifest(same / "test", changed)
-    assert main(["dataset", "verify", "insertion-v1", "--data", str(same)]) == 1
-    assert "DIFFERS from the published split" in capsys.readouterr().out
-    # another seed is another split, not a regeneration: not compared
+    assert main(["dataset", "verify", "insertion-v1", "--data", str(same)]) == 3
+    out = capsys.readouterr().out
+    assert f"00000.npz: {n - 3} samples, published {n}: within tolerance" in out
+    assert "other than the published one" in out
+    # another seed is another split, not a regeneration: checked against its own manifest
     _generate(tmp_path / "other", n=2, seed=1)
     assert main(["dataset", "verify", "insertion-v1", "--data", str(tmp_path / "other")]) == 0
+
+
+def test_verify_names_what_differs_beyond_tolerance(tmp_path, capsys):
+    folder = _generate(tmp_path, n=3).folder
+    manifest = ds.read_manifest(folder)
+    kinds = {e["index"]: e["summary"]["n_insertions"] for e in manifest["demonstrations"]}
+    index = next(i for i, k in kinds.items() if k == 1)
+    path = folder / f"{index:05d}.npz"
+    demo = Demonstration.load(path)
+    demo.replace(insertion_intervals=np.zeros((0, 2), dtype=np.int64)).save(path)
+    report = ds.verify(folder)
+    assert report.verdict == ds.DIFFERENT
+    (check,) = [c for c in report.checks if c.status != ds.SAME_BYTES]
+    assert "n_insertions 0 vs 1: different" in check.reasons
+    assert main(["dataset", "verify", "insertion-v1", "--data", str(tmp_path)]) == 1
+    out = capsys.readouterr().out
+    assert f"{path.name}: n_insertions 0 vs 1: different" in out and "environment:" in out
+
+
+def test_summaries_within_and_beyond_tolerance():
+    published = {
+        "task": "usb",
+        "n_samples": 3538,
+        "n_insertions": 1,
+        "insertion_intervals": [[1200, 1700]],
+        "success": True,
+        "failure": None,
+        "final_depth_mm": 12.01,
+        "peak_force_N": 5.302,
+    }
+    assert ds.compare_summaries(published, published) == (ds.WITHIN_TOLERANCE, [])
+    made = dict(published, n_samples=3539, peak_force_N=5.565, insertion_intervals=[[1203, 1701]])
+    verdict, reasons = ds.compare_summaries(made, published)
+    assert verdict == ds.WITHIN_TOLERANCE
+    assert "3539 samples, published 3538: within tolerance" in reasons
+    for change in (
+        {"success": False},
+        {"n_insertions": 0},
+        {"final_depth_mm": 4.0},
+        {"insertion_intervals": [[1200, 2400]]},
+        {"n_samples": 5000},
+        {"peak_force_N": 40.0},
+    ):
+        assert ds.compare_summaries(dict(published, **change), published)[0] == ds.DIFFERENT
+    # a first-format manifest records only task, n_samples and n_insertions
+    old = {"task": "usb", "n_samples": 3538, "n_insertions": 1}
+    assert ds.compare_summaries(made, old) == (
+        ds.WITHIN_TOLERANCE,
+        ["3539 samples, published 3538: within tolerance"],
+    )
+
+
+def test_the_shipped_first_format_manifests_are_read():
+    from segdmp._paths import datasets_dir
+
+    for folder in (datasets_dir() / "insertion-v1" / "test", datasets_dir() / "pick-place-v1"):
+        manifest = ds.read_manifest(folder)
+        assert manifest["format"] == "segdmp-dataset-manifest/2"
+        names = [f["file"] for f in manifest["files"]]
+        assert [n for d in manifest["demonstrations"] for n in d["files"]] == names
+        assert all(f["kind"] in ("npz", "csv") for f in manifest["files"])
 
 
 def test_generation_refuses_to_mix_seeds(tmp_path):
@@ -243,48 +396,15 @@ def _teach_interrupted_on_third_call(task, **kwargs):
 def test_interrupted_generation_leaves_only_complete_files(tmp_path):
     _CALLS["n"] = 0
     with pytest.raises(KeyboardInterrupt):
-        ds.generate(
-            "insertion-v1",
-            "test",
-            n=6,
-            out=tmp_path,
-            teach=_teach_interrupted_on_third_call,
-            generator="synthetic",
-            progress=False,
-        )
+        _generate(tmp_path, teach=_teach_interrupted_on_third_call)
     folder = tmp_path / "test"
     names = sorted(p.name for p in folder.iterdir())
-    assert names == ["00000.npz", "00001.npz"]  # no manifest, no temporary file
-    for name in names:
+    assert names == [".generation-journal.jsonl", "00000.npz", "00001.npz"]  # no manifest
+    for name in names[1:]:
         Demonstration.load(folder / name)
     resumed = _generate(tmp_path)
     assert (resumed.generated, resumed.skipped) == (4, 2)
     assert _file_bytes(folder) == _file_bytes(_generate(tmp_path / "clean").folder)
-
-
-def _teach_crashing_on_usb(task, **kwargs):
-    if task == "usb":
-        os._exit(3)  # a worker process dying, as a segfault in the physics engine would
-    return ds.synthetic_teach(task, **kwargs)
-
-
-def test_a_dying_worker_fails_the_run_instead_of_hanging(tmp_path):
-    with pytest.raises(BrokenProcessPool):
-        ds.generate(
-            "insertion-v1",
-            "test",
-            n=4,
-            out=tmp_path,
-            jobs=2,
-            teach=_teach_crashing_on_usb,
-            generator="synthetic",
-            progress=False,
-        )
-    folder = tmp_path / "test"
-    assert not (folder / "manifest.json").exists()
-    for path in folder.iterdir():  # whatever was written is complete
-        assert path.suffix == ".npz"
-        Demonstration.load(path)
 
 
 def _slow_teach(task, **kwargs):
@@ -293,13 +413,11 @@ def _slow_teach(task, **kwargs):
 
 
 def _slow_generation(out: str) -> None:
-    """Run in a child process by the Ctrl-C test."""
-    ds.generate(
-        "insertion-v1", "test", n=40, out=out, jobs=2, teach=_slow_teach, generator="synthetic"
-    )
+    """Run in a child process by the Ctrl-C and SIGTERM tests: a local cluster of 2 workers."""
+    _generate(out, n=40, jobs=2, teach=_slow_teach)
 
 
-def test_ctrl_c_stops_parallel_generation_promptly_and_cleanly(tmp_path):
+def _start_slow_generation(tmp_path):
     code = (
         f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); "
         f"import test_datasets; test_datasets._slow_generation({str(tmp_path)!r})"
@@ -311,30 +429,89 @@ def test_ctrl_c_stops_parallel_generation_promptly_and_cleanly(tmp_path):
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     folder = tmp_path / "test"
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + 120
     while time.monotonic() < deadline and len(list(folder.glob("*.npz"))) < 2:
         time.sleep(0.1)
+    return child, folder
+
+
+def _descendants(pid: int) -> list[int]:
+    import psutil
+
+    return [p.pid for p in psutil.Process(pid).children(recursive=True)]
+
+
+def _alive(pids: list[int]) -> list[int]:
+    import psutil
+
+    alive = []
+    for pid in pids:
+        try:
+            if psutil.Process(pid).status() != psutil.STATUS_ZOMBIE:
+                alive.append(pid)
+        except psutil.NoSuchProcess:
+            pass
+    return alive
+
+
+def _assert_only_whole_files(folder, total):
+    names = sorted(p.name for p in folder.iterdir() if not p.name.startswith("."))
+    assert 2 <= len(names) < total and all(n.endswith(".npz") for n in names)  # no manifest
+    assert not list(folder.glob(".*.tmp"))
+    resumed = _generate(folder.parent, n=total)
+    assert resumed.skipped == len(names) and resumed.generated == total - len(names)
+
+
+def test_ctrl_c_stops_parallel_generation_promptly_and_cleanly(tmp_path):
+    child, folder = _start_slow_generation(tmp_path)
+    workers = _descendants(child.pid)
     child.send_signal(signal.SIGINT)
-    _, err = child.communicate(timeout=30)
+    _, err = child.communicate(timeout=60)
     assert child.returncode != 0 and "KeyboardInterrupt" in err
-    names = sorted(p.name for p in folder.iterdir())
-    assert 2 <= len(names) < 40 and all(n.endswith(".npz") for n in names)  # no tmp, no manifest
-    resumed = _generate(tmp_path, n=40)
-    assert resumed.skipped == len(names) and resumed.generated == 40 - len(names)
+    deadline = time.monotonic() + 30
+    while _alive(workers) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not _alive(workers)
+    _assert_only_whole_files(folder, 40)
+
+
+def test_sigterm_to_the_parent_leaves_no_worker_running(tmp_path):
+    child, folder = _start_slow_generation(tmp_path)
+    workers = _descendants(child.pid)
+    assert workers  # the local cluster's worker processes
+    child.send_signal(signal.SIGTERM)
+    child.communicate(timeout=60)
+    assert child.returncode != 0
+    deadline = time.monotonic() + 30
+    while _alive(workers) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not _alive(workers)
+    written = sorted(p.name for p in folder.glob("*.npz"))
+    time.sleep(1.0)
+    assert sorted(p.name for p in folder.glob("*.npz")) == written  # nobody writes any more
+    _assert_only_whole_files(folder, 40)
 
 
 def test_generate_checks_its_arguments(tmp_path):
-    with pytest.raises(ValueError, match="n must be >= 1"):
+    with pytest.raises(ValueError, match=r"n must be an integer in \[1, 100000\]"):
         _generate(tmp_path, n=0)
-    with pytest.raises(ValueError, match="cannot be sent to worker"):
-        ds.generate("insertion-v1", "test", n=2, out=tmp_path, jobs=2, teach=lambda t, **k: None)
+    start = time.monotonic()
+    with pytest.raises(ValueError, match=r"n must be an integer in \[1, 100000\]"):
+        _generate(tmp_path, n=100_000_000)
+    with pytest.raises(ValueError, match=r"n must be an integer in \[1, 11\]"):
+        ds.generate("pick-place-v1", "all", n=12, out=tmp_path / "pp")
+    assert time.monotonic() - start < 1.0  # at once, before any spec is built
+    with pytest.raises(ds.DatasetError, match="cannot write the dataset there"):
+        _generate("/proc/segdmp-data", n=1)
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x")
+    with pytest.raises(ds.DatasetError, match="cannot write the dataset there"):
+        _generate(blocker, n=1)
 
 
 def test_teach_without_labels_is_refused(tmp_path):
     with pytest.raises(DemonstrationError, match="insertion_intervals"):
-        ds.generate(
-            "insertion-v1", "test", n=1, out=tmp_path, teach=_teach_without_labels, progress=False
-        )
+        _generate(tmp_path, n=1, teach=_teach_without_labels)
 
 
 def _teach_without_labels(task, **kwargs):
@@ -348,13 +525,17 @@ def test_generation_with_the_simulated_cell(tmp_path):
     assert set(RECIPE.tasks) <= set(sim.TASKS)
     report = ds.generate("insertion-v1", "test", n=1, out=tmp_path, progress=False)
     assert report.generated == 1 and ds.verify(report.folder).ok
-    assert ds.read_manifest(report.folder)["generator"] == "segdmp.sim"
+    manifest = ds.read_manifest(report.folder)
+    assert manifest["generator"] == "segdmp.sim"
+    assert manifest["environment"]["packages"]["pybullet"]
     (demo,) = ds.load(data=tmp_path, split="test")
     spec = ds.demonstration_spec(RECIPE, "test", 0, 0)
     assert demo.metadata["dataset_spec"] == spec.to_dict()
     assert demo.metadata["task"] == spec.task
     assert len(demo.insertion_intervals) == (1 if spec.task in RECIPE.insertion_tasks else 0)
     assert demo.cnn_signals().shape == (demo.n_samples, 9)
+    summary = manifest["demonstrations"][0]["summary"]
+    assert summary == ds.demonstration_summary(demo) and summary["success"] is not None
 
 
 # -- manifest, verify, load ----------------------------------------------------------------------
@@ -373,22 +554,25 @@ def test_manifest_content(split_folder):
     assert [e["file"] for e in manifest["files"]] == [f"{i:05d}.npz" for i in range(6)]
     for entry in manifest["files"]:
         assert entry["sha256"] == ds.file_sha256(split_folder / entry["file"])
-        expected = 1 if entry["task"] in RECIPE.insertion_tasks else 0
-        assert entry["n_insertions"] == expected
+    for entry in manifest["demonstrations"]:
+        summary = entry["summary"]
+        assert summary["n_insertions"] == (1 if summary["task"] in RECIPE.insertion_tasks else 0)
+        assert summary == ds.demonstration_summary(ds.load(data=split_folder)[entry["index"]])
+    assert set(manifest["environment"]) >= {"python", "platform", "packages"}
 
 
-def test_verify_names_missing_and_mismatched_files(split_folder):
+def test_verify_names_missing_and_damaged_files(split_folder):
     assert ds.verify(split_folder).ok
     (split_folder / "00001.npz").unlink()
-    with open(split_folder / "00003.npz", "ab") as handle:
-        handle.write(b"x")
+    data = (split_folder / "00003.npz").read_bytes()
+    (split_folder / "00003.npz").write_bytes(b"x" + data[1:])  # damaged
     (split_folder / "99999.npz").write_bytes(b"")
     report = ds.verify(split_folder)
-    assert not report.ok
+    assert not report.ok and report.verdict == ds.DIFFERENT
     assert report.missing == ["00001.npz"]
-    assert report.mismatched == ["00003.npz"]
+    assert [c.name for c in report.checks if c.status == ds.DIFFERENT] == ["00003.npz"]
     assert report.unlisted == ["99999.npz"]
-    assert "mismatched: 00003.npz" in report.summary()
+    assert "00003.npz: unreadable" in report.summary()
 
 
 def test_tampered_manifest_is_refused(split_folder):
@@ -425,24 +609,55 @@ def test_load_returns_demonstrations_and_names_bad_files(split_folder):
 
 def test_cli_generate_and_verify(tmp_path, capsys):
     args = ["dataset", "generate", "insertion-v1", "--split", "val", "--n", "3"]
-    args += ["--out", str(tmp_path), "--generator", "synthetic", "--no-progress", "--jobs", "2"]
+    args += ["--out", str(tmp_path), "--generator", "synthetic", "--no-progress"]
     assert main(args) == 0
     out = capsys.readouterr().out
-    assert "generated 3" in out and "full train split (1008) would take" in out
+    assert "generated 3" in out and "the full split (96) would take" in out
     assert main(["dataset", "verify", "insertion-v1", "--data", str(tmp_path)]) == 0
-    assert "OK" in capsys.readouterr().out
+    assert "same bytes" in capsys.readouterr().out
     (tmp_path / "val" / "00000.npz").write_bytes(b"changed")
     assert main(["dataset", "verify", "insertion-v1", "--data", str(tmp_path)]) == 1
-    assert "mismatched: 00000.npz" in capsys.readouterr().out
+    assert "00000.npz: unreadable" in capsys.readouterr().out
+
+
+def test_cli_verify_says_a_split_published_as_checksums_only_is_absent(tmp_path, capsys):
+    _generate(tmp_path, n=2)
+    for path in (tmp_path / "test").glob("*.npz"):
+        path.unlink()
+    assert main(["dataset", "verify", "insertion-v1", "--data", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "not on disk (published as checksums only, 2 demonstrations)" in out
+    assert "segdmp dataset generate insertion-v1 --split test --jobs 2 --into-kit" in out
+
+
+def test_cli_verify_help_documents_the_exit_status(capsys):
+    with pytest.raises(SystemExit):
+        main(["dataset", "verify", "--help"])
+    text = capsys.readouterr().out
+    for line in ("0  every split checked is the same bytes", "3  same demonstrations within", "1  a"):
+        assert line in text
 
 
 def test_cli_errors_are_one_line(tmp_path, capsys):
     args = ["dataset", "generate", "insertion-v1", "--split", "test", "--generator", "synthetic"]
-    assert main(args) == 2
-    assert "needs --out" in capsys.readouterr().err
+    with pytest.raises(SystemExit):  # neither --out nor --into-kit: refused by the parser
+        main(args)
+    assert "one of the arguments --out --into-kit is required" in capsys.readouterr().err
+    assert main(args + ["--into-kit"]) == 2
+    assert "synthetic writes outside the kit's datasets/" in capsys.readouterr().err
+    assert main(["dataset", "generate", "insertion-v1", "--out", str(tmp_path)]) == 2
+    assert "--split is required" in capsys.readouterr().err
+    for bad in (["--n", "100000000"], ["--n", "0"], ["--jobs", "0"], ["--seed", "-1"]):
+        with pytest.raises(SystemExit):
+            main(args + ["--out", str(tmp_path), *bad])
+        assert "must be in [" in capsys.readouterr().err
+    assert main(args + ["--out", "/proc/segdmp-x"]) == 2
+    assert "cannot write the dataset there" in capsys.readouterr().err
     assert main(["dataset", "verify", "insertion-v1", "--data", str(tmp_path)]) == 2
     assert "nothing to verify" in capsys.readouterr().err
     assert main(["dataset", "verify", "no-such-set"]) == 2
+    assert main(["dataset", "verify", "insertion-v1", "--split", "holdout"]) == 2
+    assert "no split 'holdout'" in capsys.readouterr().err
 
 
 def test_cli_verifies_the_shipped_pick_place_set(tmp_path, capsys):
@@ -457,7 +672,7 @@ def test_cli_verifies_the_shipped_pick_place_set(tmp_path, capsys):
     copy = tmp_path / "pick-place-v1"
     shutil.copytree(shipped, copy)
     damaged = sorted((copy / "npz").glob("*.npz"))[0]
-    damaged.write_bytes(damaged.read_bytes() + b"\0")
+    damaged.write_bytes(b"x" + damaged.read_bytes()[1:])
     capsys.readouterr()
     assert main(["dataset", "verify", "pick-place-v1", "--data", str(copy)]) == 1
-    assert f"npz/{damaged.name}: sha256 differs" in capsys.readouterr().out
+    assert f"npz/{damaged.name}: unreadable" in capsys.readouterr().out

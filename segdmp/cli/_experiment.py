@@ -8,6 +8,14 @@ import sys
 from pathlib import Path
 
 from segdmp.cli import CommandError
+from segdmp.cli._arguments import float_in, integer_in
+from segdmp.cli._cluster import add_cluster_arguments
+from segdmp.cli._progress import add_progress_arguments, wants_progress
+
+# The cell's bench: targets further than this leave the area it models (metres in the API).
+_MAX_OFFSET_MM = 50.0
+_MAX_YAW_DEG = 45.0
+_MAX_SEED = 2**31 - 1
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -19,13 +27,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     pipeline.add_argument(
         "--offset-mm",
         nargs=2,
-        type=float,
+        type=float_in(-_MAX_OFFSET_MM, _MAX_OFFSET_MM, "--offset-mm", "mm"),
         default=(10.0, 0.0),
         metavar=("DX", "DY"),
         help="move the insertion target by DX, DY millimetres in the base frame",
     )
-    pipeline.add_argument("--yaw-deg", type=float, default=0.0, help="turn the target about z")
-    pipeline.add_argument("--seed", type=int, default=0, help="the demonstrator's seed")
+    pipeline.add_argument(
+        "--yaw-deg",
+        type=float_in(-_MAX_YAW_DEG, _MAX_YAW_DEG, "--yaw-deg", "degrees"),
+        default=0.0,
+        help=f"turn the target about z, within +-{_MAX_YAW_DEG:g} degrees",
+    )
+    pipeline.add_argument(
+        "--seed", type=integer_in(0, _MAX_SEED, "--seed"), default=0, help="the demonstrator's seed"
+    )
     pipeline.add_argument(
         "--detector",
         default="cnn",
@@ -42,6 +57,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     pipeline.add_argument("--out", default="build/pipeline", help="report folder")
     pipeline.add_argument("--no-render", action="store_true", help="skip the meshcat page")
     pipeline.add_argument("--json", action="store_true", help="print the summary as JSON")
+    add_progress_arguments(pipeline)
     pipeline.set_defaults(func=run_pipeline_command)
 
     experiment = subparsers.add_parser("experiment", help="the paper's experiments in the cell")
@@ -51,18 +67,34 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="Experiment 2 / Fig. 7: regular vs segmented DMPs as the USB target moves",
     )
     general.add_argument("--task", default="usb")
-    general.add_argument("--seed", type=int, default=0)
+    general.add_argument("--seed", type=integer_in(0, _MAX_SEED, "--seed"), default=0)
     general.add_argument(
         "--offsets-mm",
-        type=float,
+        type=float_in(-_MAX_OFFSET_MM, _MAX_OFFSET_MM, "--offsets-mm", "mm"),
         nargs="+",
         default=None,
-        help="offsets along each axis (default: 0 +-5 +-10 +-15)",
+        help=f"offsets along each axis, within +-{_MAX_OFFSET_MM:g} mm (default: 0 +-5 +-10 +-15)",
     )
     general.add_argument("--axes", nargs="+", default=["x", "y"], choices=("x", "y"))
     general.add_argument("--out", default="build/generalization", help="folder for JSON + plot")
     general.add_argument("--json", action="store_true", help="print the records as JSON")
+    add_cluster_arguments(general)
+    add_progress_arguments(general)
     general.set_defaults(func=run_generalization_command)
+
+
+def _check_writable_folder(folder: Path) -> None:
+    """Refuse an output folder that cannot be written before hours of simulation."""
+    import os
+    import tempfile
+
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".write-check.", suffix=".tmp", dir=folder)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as err:
+        raise CommandError(f"--out {folder}: cannot write there ({err.strerror or err})") from err
 
 
 def _parse_task(task: str) -> None:
@@ -83,7 +115,13 @@ def run_pipeline_command(args: argparse.Namespace) -> int:
 
     _parse_task(args.task)
     stages = ["teach", "detect", "segment", "learn", "execute", "report"]
-    with tqdm(total=len(stages), desc="pipeline", unit="stage", file=sys.stderr) as bar:
+    with tqdm(
+        total=len(stages),
+        desc="pipeline",
+        unit="stage",
+        file=sys.stderr,
+        disable=not wants_progress(args),
+    ) as bar:
 
         def progress(name: str) -> None:
             if bar.n or name != "teach":
@@ -123,21 +161,26 @@ def run_pipeline_command(args: argparse.Namespace) -> int:
 
 
 def run_generalization_command(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
     from segdmp._atomic import atomic_write_text
+    from segdmp._parallel import ClusterError
     from segdmp.experiments import DEFAULT_OFFSETS_MM, plot_generalization, run_generalization
 
     _parse_task(args.task)
-    offsets = tuple(args.offsets_mm) if args.offsets_mm else DEFAULT_OFFSETS_MM
-    demo, records = run_generalization(
-        task=args.task,
-        seed=args.seed,
-        offsets_mm=offsets,
-        axes=tuple(args.axes),
-        progress=lambda runs: tqdm(runs, desc="replays", unit="run", file=sys.stderr),
-    )
     out = Path(args.out)
+    _check_writable_folder(out)
+    offsets = tuple(args.offsets_mm) if args.offsets_mm else DEFAULT_OFFSETS_MM
+    try:
+        demo, records = run_generalization(
+            task=args.task,
+            seed=args.seed,
+            offsets_mm=offsets,
+            axes=tuple(args.axes),
+            progress=wants_progress(args),
+            jobs=args.jobs,
+            scheduler=args.scheduler,
+        )
+    except ClusterError as err:
+        raise CommandError(str(err)) from err
     rows = [r.to_dict() for r in records]
     atomic_write_text(out / "generalization.json", json.dumps(rows, indent=2) + "\n")
     plot_generalization(demo, records, out / "fig7.png")

@@ -104,6 +104,21 @@ def test_human_readable_summary(capsys, log_dir):
     assert code == 0
     assert "4 demonstrations, segmented by pauses" in out
     assert "DTW most similar pair" in out and "GMR error: complete" in out
+    assert "min-max scaled within this set" in out and "not 'identical'" in out
+
+
+def test_the_analysis_is_a_library_function_returning_a_result(log_dir):
+    from segdmp.compare import ComparisonAnalysis, analyse_demonstrations, load_demonstration_folder
+
+    demos, names = load_demonstration_folder(log_dir)
+    result = analyse_demonstrations(demos, names, k_max=3)
+    assert isinstance(result, ComparisonAnalysis)
+    assert result.names == names and result.segmentation == "pauses"
+    assert result.dtw_similarity.shape == (4, 4)
+    assert "min-max scaled" in result.to_dict()["dtw_similarity_note"]
+    for bad in ({"seed": -1}, {"dmp_kernels": 100_000}, {"k_max": 2.7}, {"segment_by": "x"}):
+        with pytest.raises(ValueError):  # a library error, not a command-line one
+            analyse_demonstrations(demos, names, **bad)
 
 
 def test_demonstration_files_with_a_gripper_use_gripper_events(capsys, tmp_path):
@@ -129,8 +144,15 @@ def test_errors_are_one_line_naming_the_problem(capsys, tmp_path, log_dir):
     assert code == 2 and "no such folder" in err
     code, _, err = _run(capsys, tmp_path)
     assert code == 2 and "needs at least 2" in err
-    code, _, err = _run(capsys, log_dir, "--dtw-max-points", "0")
-    assert code == 2 and "--dtw-max-points (0) >= 2" in err
+    for option, value, message in (
+        ("--dtw-max-points", "0", "--dtw-max-points must be in [2, 20000], got 0"),
+        ("--seed", "-1", "--seed must be in [0, 4294967295], got -1"),
+        ("--dmp-kernels", "100000", "--dmp-kernels must be in [1, 1000], got 100000"),
+        ("--k-max", "2.7", "--k-max must be an integer, got '2.7'"),
+    ):
+        with pytest.raises(SystemExit) as exit_info:  # refused by the parser, before any work
+            _run(capsys, log_dir, option, value)
+        assert exit_info.value.code == 2 and message in capsys.readouterr().err
     for k in range(2):
         _write_csv(tmp_path / f"d{k}.csv", k)
     text = (tmp_path / "d1.csv").read_text().splitlines()

@@ -120,3 +120,12 @@ def test_similarity_needs_two_sequences_and_matching_names():
     with pytest.raises(ValueError, match="1 names for 2"):
         dtw_similarity([np.zeros((3, 3))] * 2, ["x"])
     assert dtw_similarity([np.zeros((3, 3))] * 2).similarity.tolist() == [[1, 1], [1, 1]]
+
+
+def test_dtw_on_strings_is_a_clear_error():
+    import pytest
+
+    from segdmp.compare import dtw
+
+    with pytest.raises(ValueError, match="must hold numbers .* got dtype <U"):
+        dtw(["a", "b"], ["c"])

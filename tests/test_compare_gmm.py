@@ -115,3 +115,14 @@ def test_bad_input_is_refused():
     gmr = GMR([1.0], np.zeros((1, 3)), np.eye(3)[None])
     with pytest.raises(ValueError, match=r"queries must be \(Q,\) or \(Q, 1\)"):
         gmr.predict(np.zeros((2, 2)))
+
+
+def test_gmr_with_a_singular_input_covariance_is_a_clear_error():
+    import numpy as np
+    import pytest
+
+    from segdmp.compare import GMR
+
+    covariances = np.array([[[1.0, 0.0], [0.0, 1.0]], [[0.0, 0.0], [0.0, 1.0]]])
+    with pytest.raises(ValueError, match="input covariance of component 1 is singular"):
+        GMR([0.5, 0.5], [[0.0, 0.0], [1.0, 1.0]], covariances)

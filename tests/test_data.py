@@ -149,3 +149,55 @@ def test_save_refuses_other_suffix_and_writes_atomically(tmp_path, monkeypatch):
     assert target.read_bytes() == before
     assert [p.name for p in tmp_path.iterdir()] == ["demo.npz"]
     assert json.loads(str(np.load(target)["metadata_json"]))["seed"] == 0
+
+
+def _npz_with(members: dict[str, bytes]) -> bytes:
+    import io
+    import zipfile
+
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
+        for name, data in members.items():
+            archive.writestr(name, data)
+    return buffer.getvalue()
+
+
+def _npy_header(shape: tuple[int, ...], descr: str = "<f8") -> bytes:
+    import io
+
+    buffer = io.BytesIO()
+    np.lib.format.write_array_header_1_0(
+        buffer, {"descr": descr, "fortran_order": False, "shape": shape}
+    )
+    return buffer.getvalue()
+
+
+def test_a_member_too_large_is_refused_from_the_zip_header(tmp_path):
+    import struct
+    import tracemalloc
+
+    path = tmp_path / "huge.npz"
+    data = bytearray(_npz_with({"t_s.npy": _npy_header((3,)) + bytes(24)}))
+    # the central directory says the member unpacks to 2 GB (as a zip bomb's would)
+    k = data.index(b"PK\x01\x02")
+    data[k + 24 : k + 28] = struct.pack("<I", 2**31)
+    path.write_bytes(bytes(data))
+    tracemalloc.start()
+    with pytest.raises(DemonstrationError, match="unpacks to 2147483648 bytes.*refused"):
+        Demonstration.load(path)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    assert peak < 50 * 2**20  # nothing near 2 GB was allocated
+
+
+def test_an_array_header_larger_than_its_member_is_refused(tmp_path):
+    path = tmp_path / "shape.npz"
+    path.write_bytes(_npz_with({"t_s.npy": _npy_header((10**9,)) + bytes(64)}))
+    with pytest.raises(DemonstrationError, match=r"claims shape \(1000000000,\)"):
+        Demonstration.load(path)
+    path.write_bytes(_npz_with({"t_s.npy": _npy_header((2,), "|O") + bytes(16)}))
+    with pytest.raises(DemonstrationError, match="pickled objects"):
+        Demonstration.load(path)
+    path.write_bytes(_npz_with({f"m{k}.npy": b"" for k in range(100)}))
+    with pytest.raises(DemonstrationError, match="100 members"):
+        Demonstration.load(path)

@@ -165,7 +165,17 @@ def test_pick_place_layout_is_one_split(tmp_path):
                 }
             )
     header = {"dataset": "pick-place-v1", "split": "all", "seed": 0, "recipe_digest": "x"}
-    write_manifest(tmp_path, dict(header, generator="segdmp.sim", files=files))
+    demonstrations = [
+        {
+            "index": index,
+            "spec": None,
+            "summary": {"task": "pick-place", "n_insertions": 0},
+            "files": [f["file"] for f in files if f["index"] == index],
+        }
+        for index in range(2)
+    ]
+    manifest = dict(header, generator="segdmp.sim", files=files, demonstrations=demonstrations)
+    write_manifest(tmp_path, manifest)
     facts = ds.describe_split(tmp_path)
     assert facts["split"] == "all" and facts["on_disk"] is True
     assert facts["n_demonstrations"] == 2 and facts["n_files"] == 4
@@ -228,6 +238,5 @@ def test_cli_errors_are_one_line(tmp_path, capsys):
     assert main(args) == 2
     assert "no manifest" in capsys.readouterr().err
     assert main(["dataset", "describe", "pick-place-v1", "--split", "val"]) == 2
-    assert "no --split" in capsys.readouterr().err
-    with pytest.raises(SystemExit):
-        main(["dataset", "describe", "insertion-v1", "--split", "bogus"])
+    assert "pick-place-v1 has no split 'val'; its splits are ['all']" in capsys.readouterr().err
+    assert main(["dataset", "describe", "insertion-v1", "--split", "bogus"]) == 2

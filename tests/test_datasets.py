@@ -634,7 +634,11 @@ def test_cli_verify_help_documents_the_exit_status(capsys):
     with pytest.raises(SystemExit):
         main(["dataset", "verify", "--help"])
     text = capsys.readouterr().out
-    for line in ("0  every split checked is the same bytes", "3  same demonstrations within", "1  a"):
+    for line in (
+        "0  every split checked is the same bytes",
+        "3  same demonstrations within",
+        "1  a",
+    ):
         assert line in text
 
 

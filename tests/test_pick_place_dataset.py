@@ -15,17 +15,11 @@ from _cli_outputs import COMPARE_KEYS
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import segdmp.datasets as ds
 from segdmp._paths import datasets_dir
 from segdmp.data import Demonstration, DemonstrationError
-from segdmp.datasets import DatasetError
-from segdmp.datasets._pick_place import (
-    PICK_PLACE_V1,
-    generate_pick_place_v1,
-    gripper_logging_gaps,
-    pose_log_of,
-    read_pick_place_manifest,
-    verify_pick_place_v1,
-)
+from segdmp.datasets import PICK_PLACE_V1, DatasetError
+from segdmp.datasets._pick_place import gripper_logging_gaps, pose_log_of
 from segdmp.io import read_pose_log
 
 FOLDER = datasets_dir() / "pick-place-v1"
@@ -46,7 +40,7 @@ def logs():
 
 
 def test_manifest_lists_every_file_and_they_match():
-    manifest = read_pick_place_manifest(FOLDER)
+    manifest = ds.read_manifest(FOLDER)
     assert manifest["dataset"] == "pick-place-v1" and manifest["seed"] == 0
     assert manifest["recipe_digest"] == PICK_PLACE_V1.digest()
     listed = sorted(entry["file"] for entry in manifest["files"])
@@ -54,7 +48,7 @@ def test_manifest_lists_every_file_and_they_match():
         f"{p.parent.name}/{p.name}" for p in FOLDER.glob("*/*") if p.suffix in (".npz", ".csv")
     )
     assert listed == on_disk and len(listed) == 22
-    assert verify_pick_place_v1(FOLDER) == []
+    assert ds.verify(FOLDER).ok
     total = sum(entry["bytes"] for entry in manifest["files"])
     assert total < 6_000_000  # the shipped folder stays small
 
@@ -64,12 +58,17 @@ def test_a_changed_file_or_manifest_is_detected(tmp_path):
     shutil.copytree(FOLDER, copy)
     with open(copy / "csv" / "demo05.csv", "a") as handle:
         handle.write("\n")
-    assert verify_pick_place_v1(copy) == ["csv/demo05.csv: sha256 differs from the manifest"]
+    report = ds.verify(copy)
+    (check,) = [c for c in report.checks if c.status != ds.SAME_BYTES]
+    assert check.name == "npz/demo05.npz" and check.status == ds.DIFFERENT
+    assert check.reasons == (
+        "csv/demo05.csv: other bytes, though its demonstration has the same bytes",
+    )
     manifest = json.loads((copy / "manifest.json").read_text())
     manifest["files"][0]["sha256"] = "0" * 64
     (copy / "manifest.json").write_text(json.dumps(manifest))
     with pytest.raises(DatasetError, match="digest"):
-        read_pick_place_manifest(copy)
+        ds.read_manifest(copy)
 
 
 def test_eleven_distinct_successful_demonstrators(demos):
@@ -93,11 +92,12 @@ def test_regenerating_reproduces_the_shipped_bytes_and_resumes(tmp_path):
     path.write_bytes(path.read_bytes()[:1000])
     (copy / "csv" / "demo07.csv").unlink()
     (copy / "npz" / ".demo04.npz.abc.tmp").write_bytes(b"partial")
-    report = generate_pick_place_v1(copy, seed=0, progress=False)
-    assert (report.generated, report.skipped) == (1, 10)
-    assert (copy / "manifest.json").read_bytes() == shipped  # every sha256 as shipped
-    assert verify_pick_place_v1(copy) == []
-    assert not list((copy / "npz").glob(".*.tmp"))
+    report = ds.generate("pick-place-v1", "all", out=copy, seed=0)
+    assert (report.generated, report.skipped) == (2, 9)  # demo03 and demo07 are made again
+    assert report.differ_from_published == ()  # every sha256 as shipped
+    assert (copy / "manifest.json").read_bytes() == shipped
+    assert ds.verify(copy).ok
+    assert not list((copy / "npz").glob(".*"))
 
 
 def test_another_seed_is_refused_in_the_same_folder(tmp_path):
@@ -105,9 +105,9 @@ def test_another_seed_is_refused_in_the_same_folder(tmp_path):
     copy.mkdir()
     shutil.copy(FOLDER / "manifest.json", copy / "manifest.json")
     with pytest.raises(DatasetError, match="seed=0"):
-        generate_pick_place_v1(copy, seed=1, progress=False)
+        ds.generate("pick-place-v1", "all", out=copy, seed=1)
     with pytest.raises(ValueError, match="jobs"):
-        generate_pick_place_v1(copy, seed=0, jobs=0, progress=False)
+        ds.generate("pick-place-v1", "all", out=copy, seed=0, jobs=0)
 
 
 def test_pose_logs_load_as_a_ros_logger_writes_them(logs, demos):
@@ -174,19 +174,19 @@ def test_compare_cli_runs_on_the_shipped_pose_logs():
 
 
 def test_loader_verifies_and_names_the_demonstrations(tmp_path):
-    from segdmp.datasets._pick_place import load_pick_place_v1
-
-    logs, names = load_pick_place_v1("csv")
-    assert names == NAMES and all(log.gripper_command is None for log in logs)
-    demos, _ = load_pick_place_v1("npz")
+    logs = ds.load("pick-place-v1", kind="csv")
+    assert [Path(log.source).stem for log in logs] == NAMES
+    assert all(log.gripper_command is None for log in logs)
+    assert ds.SplitFiles(FOLDER, kind="csv").names == NAMES
+    demos = ds.load("pick-place-v1")
     assert all(d.gripper_command is not None for d in demos)
     copy = tmp_path / "pp"
     shutil.copytree(FOLDER, copy)
     (copy / "npz" / "demo02.npz").write_bytes(b"PK")
     with pytest.raises(DatasetError, match="demo02.npz: sha256 differs"):
-        load_pick_place_v1("npz", folder=copy)
-    with pytest.raises(ValueError, match="kind"):
-        load_pick_place_v1("json")
+        ds.load("pick-place-v1", data=copy)
+    with pytest.raises(DatasetError, match="no 'json' files"):
+        ds.load("pick-place-v1", kind="json")
 
 
 @settings(deadline=None, max_examples=15)

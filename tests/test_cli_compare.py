@@ -115,7 +115,7 @@ def test_the_analysis_is_a_library_function_returning_a_result(log_dir):
     assert isinstance(result, ComparisonAnalysis)
     assert result.names == names and result.segmentation == "pauses"
     assert result.dtw_similarity.shape == (4, 4)
-    assert "min-max scaled" in result.to_dict()["dtw_similarity_note"]
+    assert KEYS <= set(result.to_dict())
     for bad in ({"seed": -1}, {"dmp_kernels": 100_000}, {"k_max": 2.7}, {"segment_by": "x"}):
         with pytest.raises(ValueError):  # a library error, not a command-line one
             analyse_demonstrations(demos, names, **bad)

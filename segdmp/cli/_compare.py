@@ -98,6 +98,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _print_summary(result: dict) -> None:
+    from segdmp.compare._analysis import SIMILARITY_NOTE
+
     names = result["demos"]
     print(f"{result['n_demos']} demonstrations, segmented by {result['segmentation']}")
     print("segments: " + ", ".join(f"{n} {c}" for n, c in result["segments"].items()))
@@ -107,7 +109,7 @@ def _print_summary(result: dict) -> None:
         print(f"DMP error (one time base): {result['dmp_error_mm']:.2f} mm")
     a, b = result["dtw_most_similar"]
     print(f"DTW most similar pair: {a} and {b}")
-    print(f"DTW similarity ({result['dtw_similarity_note']}):")
+    print(f"DTW similarity ({SIMILARITY_NOTE}):")
     width = max(len(n) for n in names)
     print(" " * width + " " + " ".join(f"{n[-6:]:>6}" for n in names))
     for name, row in zip(names, result["dtw_similarity"], strict=True):

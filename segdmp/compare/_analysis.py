@@ -32,6 +32,7 @@ __all__ = [
     "MAX_DMP_KERNELS",
     "MAX_DTW_POINTS",
     "MAX_SEED",
+    "SIMILARITY_NOTE",
 ]
 
 SEGMENTATION_RULES = ("auto", "pauses", "gripper")
@@ -69,7 +70,8 @@ class ComparisonAnalysis:
     dmp_error_note : str
         How the DMP errors were measured, or why they were not.
     dtw_normalized_distance, dtw_similarity : (K, K) arrays
-        In ``names`` order; ``dtw_similarity`` is the min-max scaled ranking within the set.
+        In ``names`` order; ``dtw_similarity`` is the min-max scaled ranking within the set
+        (:data:`SIMILARITY_NOTE`).
     dtw_most_similar : (str, str)
     gmm_k_range : (int, int)
         The Ks BIC chose from (a K at the top end means BIC may want more).
@@ -117,7 +119,6 @@ class ComparisonAnalysis:
             "dmp_error_per_segment_mm": list(self.dmp_error_per_segment_mm),
             "dtw_normalized_distance": self.dtw_normalized_distance.tolist(),
             "dtw_similarity": self.dtw_similarity.tolist(),
-            "dtw_similarity_note": SIMILARITY_NOTE,
             "dtw_most_similar": list(self.dtw_most_similar),
             "gmm_k_range": list(self.gmm_k_range),
             "gmm_k_complete": self.gmm_k_complete,

@@ -157,7 +157,6 @@ def run_generalization(
     -------
     demo, records
     """
-    from segdmp import sim
     from segdmp._parallel import WorkPool
 
     for axis in axes:
@@ -169,10 +168,21 @@ def run_generalization(
                 f"offsets_mm: {offset_mm!r} is not a finite offset within "
                 f"+-{MAX_OFFSET_MM:g} mm of the taught target"
             )
-    learners = {"segmented": learn_segmented, "regular": learn_regular}
-    unknown = set(methods) - set(learners)
+    unknown = set(methods) - {"segmented", "regular"}
     if unknown:
-        raise ValueError(f"methods: unknown {sorted(unknown)}; use {sorted(learners)}")
+        raise ValueError(f"methods: unknown {sorted(unknown)}; use ['regular', 'segmented']")
+    # Reach the cluster first: a wrong address fails at once, not after the teaching.
+    with WorkPool(jobs=jobs, scheduler=scheduler) as pool:
+        return _teach_and_replay(
+            pool, demo, task, seed, offsets_mm, axes, methods, n_kernels, progress
+        )
+
+
+def _teach_and_replay(pool, demo, task, seed, offsets_mm, axes, methods, n_kernels, progress):
+    """The body of :func:`run_generalization`, its replays on ``pool``."""
+    from segdmp import sim
+
+    learners = {"segmented": learn_segmented, "regular": learn_regular}
     if demo is None:
         demo = sim.teach(task, seed=seed)
     segmentation = segment_task(demo)
@@ -192,25 +202,22 @@ def run_generalization(
         for method, offset_mm, axis in runs
     ]
     records: list[GeneralizationRecord] = []
-    with WorkPool(jobs=jobs, scheduler=scheduler) as pool:
-        results = pool.map_unordered(
-            _replay, arguments, progress=progress, desc="replays", unit="run"
-        )
-        for position, (success, failure, error, peak_force_N, executed) in results:
-            method, offset_mm, axis = runs[position]
-            for record_axis in [axis] if axis else list(axes):
-                records.append(
-                    GeneralizationRecord(
-                        axis=record_axis,
-                        offset_mm=float(offset_mm),
-                        method=method,
-                        success=success,
-                        failure=failure,
-                        insertion_path_error_mm=None if error is None else 1000.0 * error,
-                        peak_force_N=peak_force_N,
-                        executed_path_m=executed,
-                    )
+    results = pool.map_unordered(_replay, arguments, progress=progress, desc="replays", unit="run")
+    for position, (success, failure, error, peak_force_N, executed) in results:
+        method, offset_mm, axis = runs[position]
+        for record_axis in [axis] if axis else list(axes):
+            records.append(
+                GeneralizationRecord(
+                    axis=record_axis,
+                    offset_mm=float(offset_mm),
+                    method=method,
+                    success=success,
+                    failure=failure,
+                    insertion_path_error_mm=None if error is None else 1000.0 * error,
+                    peak_force_N=peak_force_N,
+                    executed_path_m=executed,
                 )
+            )
     records.sort(key=lambda r: (r.axis, r.method, r.offset_mm))
     return demo, records
 

@@ -1,0 +1,79 @@
+"""``segdmp._parallel.WorkPool``: the one way the kit spreads work (in process, local, remote)."""
+
+from __future__ import annotations
+
+import os
+import socket
+import time
+
+import pytest
+
+from segdmp._parallel import CONNECT_TIMEOUT_S, ClusterError, WorkPool
+from segdmp.cli import main
+
+
+def _square_and_pid(x: int) -> tuple[int, int]:
+    return x * x, os.getpid()
+
+
+def _fails_on_three(x: int) -> int:
+    if x == 3:
+        raise ValueError("three is refused")
+    time.sleep(0.05)
+    return x
+
+
+def _dead_address() -> str:
+    with socket.socket() as probe:  # a free port, closed again: nothing listens there
+        probe.bind(("127.0.0.1", 0))
+        return f"tcp://127.0.0.1:{probe.getsockname()[1]}"
+
+
+def test_in_process_and_on_two_workers_give_the_same_results():
+    arguments = [(k,) for k in range(12)]
+    with WorkPool(jobs=1) as pool:
+        assert pool.in_process and pool.describe() == "this process"
+        serial = dict(pool.map_unordered(_square_and_pid, arguments))
+    assert {pid for _, pid in serial.values()} == {os.getpid()}
+    with WorkPool(jobs=2) as pool:
+        assert pool.describe() == "a local Dask cluster of 2 worker processes"
+        spread = dict(pool.map_unordered(_square_and_pid, arguments))
+    assert {k: v for k, (v, _) in spread.items()} == {k: v for k, (v, _) in serial.items()}
+    assert os.getpid() not in {pid for _, pid in spread.values()}  # worker processes
+
+
+def test_a_failing_task_raises_in_the_client():
+    with WorkPool(jobs=2) as pool, pytest.raises(ValueError, match="three is refused"):
+        list(pool.map_unordered(_fails_on_three, [(k,) for k in range(8)]))
+    with WorkPool(jobs=1) as pool, pytest.raises(ValueError, match="three is refused"):
+        list(pool.map_unordered(_fails_on_three, [(k,) for k in range(8)]))
+
+
+def test_bad_jobs_and_dead_schedulers_are_clear_errors(monkeypatch):
+    for jobs in (0, -1, 1.5, True):
+        with pytest.raises(ValueError, match="jobs must be an integer >= 1"):
+            WorkPool(jobs=jobs)
+    address = _dead_address()
+    monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", address)  # Dask's own variable is honoured
+    start = time.monotonic()
+    with pytest.raises(ClusterError, match=f"no Dask scheduler answers at '{address}'"):
+        with WorkPool(jobs=2):
+            pass
+    assert time.monotonic() - start < CONNECT_TIMEOUT_S + 10
+
+
+def test_experiment_with_a_dead_scheduler_fails_before_teaching(capsys):
+    start = time.monotonic()
+    args = ["experiment", "generalization", "--offsets-mm", "0", "--scheduler", _dead_address()]
+    assert main(args + ["--out", "/tmp/segdmp-unused-generalization"]) == 2
+    assert "no Dask scheduler answers" in capsys.readouterr().err
+    assert time.monotonic() - start < CONNECT_TIMEOUT_S + 10  # teaching takes longer
+
+
+def test_experiment_options_are_checked_at_parse_time(capsys, tmp_path):
+    for bad in (["--offsets-mm", "nan"], ["--offsets-mm", "1e9"], ["--jobs", "0"]):
+        with pytest.raises(SystemExit):
+            main(["experiment", "generalization", *bad])
+        assert "must be" in capsys.readouterr().err
+    assert main(["experiment", "generalization", "--out", "/proc/segdmp-x"]) == 2
+    assert "cannot write there" in capsys.readouterr().err

@@ -41,7 +41,7 @@ exit status:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("dataset", help="generate, verify or describe datasets")
+    parser = subparsers.add_parser("dataset", help="generate or verify demonstration datasets")
     actions = parser.add_subparsers(dest="dataset_command", metavar="ACTION", required=True)
 
     gen = actions.add_parser(

@@ -32,6 +32,11 @@ def resolve_split_folder(
     """
     from segdmp._paths import datasets_dir
 
+    if dataset is not None:
+        try:
+            get_recipe(dataset)
+        except ValueError as err:
+            raise DatasetError(str(err)) from err
     if data is not None:
         data = Path(data)
         if (data / MANIFEST_NAME).is_file():

@@ -422,6 +422,9 @@ class VerifyReport:
         The reference manifest's digest of the whole split.
     environment_differences : list of str
         How this environment differs from the one the reference was made in.
+    not_compared : int
+        Published demonstrations that a partial regeneration (its own manifest lists fewer)
+        did not make, and which are therefore not compared.
     """
 
     folder: Path
@@ -430,6 +433,7 @@ class VerifyReport:
     unlisted: list[str]
     digest: str
     environment_differences: list[str]
+    not_compared: int = 0
 
     def _with(self, status: str) -> list[FileCheck]:
         return [check for check in self.checks if check.status == status]
@@ -472,6 +476,8 @@ class VerifyReport:
         ]
         if self.reference != self.folder / MANIFEST_NAME:
             lines.append(f"  compared with {self.reference}")
+        if self.not_compared:
+            lines.append(f"  {self.not_compared} published demonstrations not regenerated here")
         lines += [check.line() for check in self.checks if check.status != SAME_BYTES]
         lines += [f"  unlisted: {name}" for name in self.unlisted]
         if self._with(WITHIN_TOLERANCE) or self._with(DIFFERENT):
@@ -506,6 +512,12 @@ def verify(
     manifest = read_manifest(reference_folder)
     files = {entry["file"]: entry for entry in manifest["files"]}
     demonstrations = manifest["demonstrations"]
+    not_compared = 0
+    if reference is not None and (folder / MANIFEST_NAME).is_file():
+        # a regeneration of part of a published split: compare what it made
+        made = {entry["index"] for entry in read_manifest(folder)["demonstrations"]}
+        not_compared = sum(entry["index"] not in made for entry in demonstrations)
+        demonstrations = [entry for entry in demonstrations if entry["index"] in made]
     iterator: Iterable = demonstrations
     if progress:
         from tqdm.auto import tqdm
@@ -519,6 +531,7 @@ def verify(
         unlisted=_unlisted(folder, list(files)),
         digest=manifest["digest"],
         environment_differences=provenance_differences(manifest.get("environment")),
+        not_compared=not_compared,
     )
 
 
@@ -529,7 +542,9 @@ def _check_demonstration(
     name = next((n for n in names if n.endswith(".npz")), names[0] if names else "?")
     absent = [n for n in names if not (folder / n).is_file()]
     if absent:
-        return FileCheck(name, MISSING, tuple(f"{n}: missing" for n in absent))
+        return FileCheck(
+            name, MISSING, tuple("missing" if n == name else f"{n} missing" for n in absent)
+        )
     changed = [n for n in names if file_sha256(folder / n) != files[n]["sha256"]]
     if not changed:
         return FileCheck(name, SAME_BYTES)

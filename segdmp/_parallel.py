@@ -74,6 +74,7 @@ class WorkPool:
         self._cluster: Any = None
         self._client: Any = None
         self._previous_sigterm: Any = None
+        self._sigterm_installed = False
 
     @property
     def in_process(self) -> bool:
@@ -185,10 +186,13 @@ class WorkPool:
             raise SystemExit(_SIGTERM_EXIT_STATUS)
 
         signal.signal(signal.SIGTERM, _stop)
+        self._sigterm_installed = True
 
     def _restore_sigterm_handler(self) -> None:
-        if self._previous_sigterm is not None:
-            signal.signal(signal.SIGTERM, self._previous_sigterm)
+        if self._sigterm_installed:
+            previous = self._previous_sigterm
+            signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+            self._sigterm_installed = False
             self._previous_sigterm = None
 
 

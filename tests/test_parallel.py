@@ -6,6 +6,7 @@ import os
 import socket
 import time
 
+import numpy as np
 import pytest
 
 from segdmp._parallel import CONNECT_TIMEOUT_S, ClusterError, WorkPool
@@ -77,3 +78,17 @@ def test_experiment_options_are_checked_at_parse_time(capsys, tmp_path):
         assert "must be" in capsys.readouterr().err
     assert main(["experiment", "generalization", "--out", "/proc/segdmp-x"]) == 2
     assert "cannot write there" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_experiment_replays_on_two_workers_equal_those_in_process():
+    from segdmp import sim
+    from segdmp.experiments import run_generalization
+
+    demo = sim.teach("usb", seed=0)
+    kwargs = dict(demo=demo, offsets_mm=(0.0, 10.0), axes=("x",), methods=("segmented",))
+    _, here = run_generalization(**kwargs)
+    _, spread = run_generalization(**kwargs, jobs=2)
+    assert [r.to_dict() for r in spread] == [r.to_dict() for r in here]
+    for a, b in zip(here, spread, strict=True):
+        np.testing.assert_array_equal(a.executed_path_m, b.executed_path_m)

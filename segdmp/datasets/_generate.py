@@ -233,7 +233,7 @@ def generate(
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
     if generator is None:
-        generator = SIM_GENERATOR if teach is None else f"{teach.__module__}.{teach.__qualname__}"
+        generator = SIM_GENERATOR if teach is None else _qualified_name(teach)
 
     folder = recipe.split_folder(Path(out), split)
     _check_writable(folder)
@@ -302,9 +302,14 @@ def generate(
         write_manifest(folder, manifest)
         journal.remove()
         digest = read_manifest(folder)["digest"]
-    return GenerationReport(
-        folder, len(todo), n - len(todo), elapsed, digest, pool.describe(), differ
-    )
+    where = pool.describe() if todo else "no worker (nothing to make)"
+    return GenerationReport(folder, len(todo), n - len(todo), elapsed, digest, where, differ)
+
+
+def _qualified_name(function: Callable) -> str:
+    inner = getattr(function, "func", function)  # a functools.partial names its function
+    module = getattr(inner, "__module__", None) or "unknown"
+    return f"{module}.{getattr(inner, '__qualname__', type(inner).__name__)}"
 
 
 def _check_writable(folder: Path) -> None:

@@ -93,6 +93,50 @@ def test_every_recipe_implements_the_protocol_as_data():
             assert recipe.digest() == recipe.digest()
 
 
+def _teach_with_an_option(task, tremor_scale=1.0, **kwargs):
+    """A teach function with one more generator option, as a later dataset version may add."""
+    style = {"tremor_N": 0.3 * tremor_scale}
+    return ds.synthetic_teach(task, **dict(kwargs, style=style))
+
+
+def test_a_new_version_with_another_split_and_option_is_data(tmp_path, monkeypatch):
+    """A recipe with a ``test-ood`` split and a new teach option runs through the one
+    generator, manifest, verifier, loader and describer, with no code of its own."""
+    import dataclasses
+
+    ood = ds.SplitRecipe(
+        4,
+        (("usb", 1), ("put-down", 1)),
+        (5_000_000, 6_000_000),
+        goal_cell_codes=(5,),
+        teach_options={"tremor_scale": 3.0},
+    )
+    recipe = dataclasses.replace(
+        RECIPE, name="insertion-v2-sketch", splits={**RECIPE.splits, "test-ood": ood}
+    )
+    monkeypatch.setitem(ds.RECIPES, recipe.name, recipe)
+    assert recipe.digest() != RECIPE.digest()
+    assert "teach_options" in recipe.to_dict()["splits"]["test-ood"]
+    spec = recipe.spec("test-ood", 0, 0)
+    assert spec.teach["tremor_scale"] == 3.0 and 5_000_000 <= spec.teach["seed"] < 6_000_000
+    dx, dy, _ = spec.teach["goal_offset_m"]
+    cell = (int(np.floor(dx / RECIPE.goal_cell_m)), int(np.floor(dy / RECIPE.goal_cell_m)))
+    assert (cell[0] + 3 * cell[1]) % 10 == 5
+    report = ds.generate(
+        recipe.name, "test-ood", out=tmp_path, teach=_teach_with_an_option, generator="synthetic"
+    )
+    assert report.generated == 4 and report.folder == tmp_path / "test-ood"
+    assert ds.verify(report.folder).ok
+    demos = ds.load(recipe.name, split="test-ood", data=tmp_path)
+    assert [d.metadata["dataset_spec"]["split"] for d in demos] == ["test-ood"] * 4
+    assert ds.describe_split(report.folder)["n_demonstrations"] == 4
+    assert main(["dataset", "verify", recipe.name, "--data", str(tmp_path)]) == 0
+    no_cells = dataclasses.replace(ood, goal_cell_codes=None)
+    other = dataclasses.replace(recipe, splits={"test-ood": no_cells})
+    with pytest.raises(ValueError, match="'test-ood' needs goal_cell_codes"):
+        other.spec("test-ood", 0, 0)
+
+
 # -- the synthetic demonstrator ------------------------------------------------------------------
 
 

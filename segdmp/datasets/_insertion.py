@@ -61,11 +61,19 @@ class SplitRecipe:
     demonstrator_seed_range : (int, int)
         Half-open range ``[low, high)`` of the simulator's demonstrator seeds for this split;
         the ranges of different splits are disjoint.
+    goal_cell_codes : tuple of int, optional
+        The goal cells the split owns, as codes ``(ix + 3 iy) mod 10`` (see
+        :func:`goal_cell_split`); None for the pattern of ``train``, ``val`` and ``test``.
+    teach_options : mapping, optional
+        Further keyword arguments of the teach function for every demonstration of the split
+        (a new generator option of a later version, e.g. another sensor model).
     """
 
     n_demonstrations: int
     task_cycle: tuple[tuple[str, int], ...]
     demonstrator_seed_range: tuple[int, int]
+    goal_cell_codes: tuple[int, ...] | None = None
+    teach_options: Mapping[str, Any] = dataclasses.field(default_factory=dict)
 
     @property
     def cycle_length(self) -> int:
@@ -152,7 +160,13 @@ class InsertionRecipe:
         rng = np.random.default_rng([seed, split_code, index, 1])
         low, high = split_recipe.demonstrator_seed_range
         demonstrator_seed = int(rng.integers(low, high))
-        cells = _split_cells(self.goal_offset_range_m, self.goal_cell_m, split)
+        codes = split_recipe.goal_cell_codes or _DEFAULT_CELL_CODES.get(split)
+        if codes is None:
+            raise ValueError(
+                f"dataset {self.name!r}: split {split!r} needs goal_cell_codes (the goal cells "
+                "it owns); only train, val and test have a default"
+            )
+        cells = _split_cells(self.goal_offset_range_m, self.goal_cell_m, tuple(codes))
         ix, iy = cells[int(rng.integers(len(cells)))]
         dx, dy = (
             np.array([ix, iy], dtype=float) + rng.uniform(0.0, 1.0, size=2)
@@ -176,6 +190,7 @@ class InsertionRecipe:
             "goal_offset_m": goal_offset_m,
             "goal_yaw_rad": goal_yaw_rad,
             "style": None,
+            **split_recipe.teach_options,
         }
         return DemonstrationSpec(
             self.name, split, int(index), int(seed), record, teach, {"npz": f"{index:05d}.npz"}
@@ -206,8 +221,17 @@ class InsertionRecipe:
         return {}
 
     def to_dict(self) -> dict:
-        """A JSON-ready description (written into every manifest)."""
-        return json.loads(json.dumps(dataclasses.asdict(self)))
+        """A JSON-ready description (written into every manifest).
+
+        A split's ``goal_cell_codes`` and ``teach_options`` appear only when set, so a recipe
+        that does not use them keeps the digest it was published with.
+        """
+        description = json.loads(json.dumps(dataclasses.asdict(self)))
+        for split in description["splits"].values():
+            for key in ("goal_cell_codes", "teach_options"):
+                if split.get(key) in (None, {}):
+                    split.pop(key, None)
+        return description
 
     def digest(self) -> str:
         """sha256 of the canonical JSON of the recipe: changes whenever the recipe changes."""
@@ -223,21 +247,26 @@ def goal_cell_split(ix: int, iy: int) -> str:
     workspace, and no cell is shared.
     """
     code = (ix + 3 * iy) % 10
-    return "test" if code == 0 else "val" if code == 1 else "train"
+    return next(split for split, codes in _DEFAULT_CELL_CODES.items() if code in codes)
+
+
+_DEFAULT_CELL_CODES = {"test": (0,), "val": (1,), "train": tuple(range(2, 10))}
 
 
 @functools.lru_cache(maxsize=64)
-def _split_cells(range_m: float, cell_m: float, split: str) -> tuple[tuple[int, int], ...]:
+def _split_cells(
+    range_m: float, cell_m: float, codes: tuple[int, ...]
+) -> tuple[tuple[int, int], ...]:
     # Cells (ix, iy) cover [ix * cell, (ix + 1) * cell) inside [-range, range).
     n_half = int(round(range_m / cell_m))
     cells = tuple(
         (ix, iy)
         for ix in range(-n_half, n_half)
         for iy in range(-n_half, n_half)
-        if goal_cell_split(ix, iy) == split
+        if (ix + 3 * iy) % 10 in codes
     )
     if not cells:
-        raise ValueError(f"split {split!r} owns no goal cell")
+        raise ValueError(f"goal cell codes {list(codes)} select no goal cell")
     return cells
 
 

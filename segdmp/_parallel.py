@@ -157,13 +157,20 @@ class WorkPool:
                 bar.close()
 
     def _map_on_cluster(self, function, arguments, bar) -> Iterator[tuple[int, Any]]:
-        from distributed import as_completed
+        from distributed import KilledWorker, as_completed
 
         futures = [self._client.submit(function, *args, pure=False) for args in arguments]
         position_of = {future.key: k for k, future in enumerate(futures)}
         try:
             for future in as_completed(futures, loop=self._client.loop):
-                result = future.result()
+                try:
+                    result = future.result()
+                except KilledWorker as err:
+                    raise ClusterError(
+                        f"task {position_of[future.key]} of {len(futures)} killed every worker "
+                        f"that ran it ({err}); it crashes its process each time (run it with "
+                        "jobs=1 to see why)"
+                    ) from err
                 position = position_of[future.key]
                 futures[position] = None  # the scheduler may forget it
                 future.release()

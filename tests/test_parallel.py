@@ -92,3 +92,12 @@ def test_experiment_replays_on_two_workers_equal_those_in_process():
     assert [r.to_dict() for r in spread] == [r.to_dict() for r in here]
     for a, b in zip(here, spread, strict=True):
         np.testing.assert_array_equal(a.executed_path_m, b.executed_path_m)
+
+
+def _always_dies(x: int) -> int:
+    os._exit(3)
+
+
+def test_a_task_that_kills_every_worker_is_a_clear_error():
+    with WorkPool(jobs=2) as pool, pytest.raises(ClusterError, match="killed every worker"):
+        list(pool.map_unordered(_always_dies, [(1,)]))

@@ -12,8 +12,8 @@ Three measurements, each with the task function the kit itself runs:
 - the scheduler's overhead per task: a task that does nothing, submitted many times to the
   2-worker cluster, against a plain call in this process.
 
-The cluster's start-up is timed apart from the throughput (a fresh worker still imports the
-simulator on its first task, which the throughput includes). On a shared machine the ratio
+The cluster's start-up (worker processes started and the simulator imported in them) is timed
+apart from the throughput. On a shared machine the ratio
 includes other processes' load, so the load average is printed too; each worker uses one
 thread.
 """
@@ -28,6 +28,14 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 
 def _nothing(k: int) -> int:
+    return k
+
+
+def _warm_up(k: int) -> int:
+    """Import the simulator in a worker, so the throughput does not count its import."""
+    import segdmp.sim  # noqa: F401
+
+    time.sleep(0.2)
     return k
 
 
@@ -68,6 +76,8 @@ def main() -> int:
     for jobs in (1, 2):
         start = time.perf_counter()
         with WorkPool(jobs=jobs) as pool:
+            for _ in pool.map_unordered(_warm_up, [(k,) for k in range(2 * jobs)]):
+                pass
             startup_s[jobs] = time.perf_counter() - start
             rates["demonstrations"][jobs] = _throughput(pool, make_demonstration, demo_args)
             rates["executions"][jobs] = _throughput(pool, _replay, replay_args)
@@ -80,9 +90,9 @@ def main() -> int:
     print(f"{cpus} CPUs visible; workers: 1 = in this process, 2 = local Dask cluster")
     print(
         f"load average {load_before:.2f} before, {os.getloadavg()[0]:.2f} after "
-        f"(above {cpus - 1} other processes compete for the CPUs and the ratio says so)"
+        f"(above {cpus}, other processes compete for the {cpus} CPUs and the ratio shows it)"
     )
-    print(f"cluster start-up: {startup_s[2]:.2f} s for 2 worker processes")
+    print(f"cluster start-up: {startup_s[2]:.2f} s for 2 worker processes (simulator imported)")
     print(f"{'':<28}{'1 worker':>10}{'2 workers':>11}{'ratio':>8}")
     for name, unit in (("demonstrations", "demos/min"), ("executions", "runs/min")):
         one, two = rates[name][1], rates[name][2]

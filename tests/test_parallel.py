@@ -101,3 +101,52 @@ def _always_dies(x: int) -> int:
 def test_a_task_that_kills_every_worker_is_a_clear_error():
     with WorkPool(jobs=2) as pool, pytest.raises(ClusterError, match="killed every worker"):
         list(pool.map_unordered(_always_dies, [(1,)]))
+
+
+def _nap(k: int) -> int:
+    time.sleep(60)
+    return k
+
+
+def _nap_on_two_workers() -> None:
+    """Run in a child process by the SIGKILL test."""
+    with WorkPool(jobs=2) as pool:
+        for _ in pool.map_unordered(_nap, [(k,) for k in range(4)]):
+            pass
+
+
+def test_local_workers_end_when_their_parent_is_killed():
+    import signal
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    import psutil
+
+    code = (
+        f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); "
+        "import test_parallel; test_parallel._nap_on_two_workers()"
+    )
+    child = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    workers: list[int] = []
+    while time.monotonic() < deadline and len(workers) < 2:
+        time.sleep(0.5)
+        workers = [p.pid for p in psutil.Process(child.pid).children(recursive=True)]
+    child.send_signal(signal.SIGKILL)  # no handler, no cleanup: the workers must notice
+    child.wait(timeout=30)
+    deadline = time.monotonic() + 30
+
+    def alive() -> list[int]:
+        found = []
+        for pid in workers:
+            try:
+                if psutil.Process(pid).status() != psutil.STATUS_ZOMBIE:
+                    found.append(pid)
+            except psutil.NoSuchProcess:
+                pass
+        return found
+
+    while alive() and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert workers and not alive()

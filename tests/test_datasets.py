@@ -297,7 +297,7 @@ def test_resume_before_a_manifest_rechecks_files_it_did_not_record(tmp_path):
     assert _file_bytes(folder) == reference
 
 
-def test_regenerating_with_other_bytes_keeps_the_published_manifest(tmp_path):
+def test_regenerating_with_other_bytes_keeps_the_published_manifest(tmp_path, capsys):
     from segdmp.datasets._manifest import write_manifest
 
     folder = _generate(tmp_path, n=4).folder
@@ -316,6 +316,14 @@ def test_regenerating_with_other_bytes_keeps_the_published_manifest(tmp_path):
     assert verified.verdict.startswith("same demonstrations within tolerance")
     (check,) = [c for c in verified.checks if c.status != ds.SAME_BYTES]
     assert check.name == "00001.npz" and check.status == ds.WITHIN_TOLERANCE
+    # the command says so, and its exit status is verify's (3: within tolerance)
+    args = ["dataset", "generate", "insertion-v1", "--split", "test", "--n", "2"]
+    args += ["--out", str(tmp_path), "--generator", "synthetic"]
+    assert main(args) == 3
+    out = capsys.readouterr().out
+    assert "1 file(s) have other bytes than the published manifest" in out
+    assert "00001.npz: other bytes, the same summary: within tolerance" in out
+    assert "2 listed demonstrations not compared" in out
 
 
 def test_regenerating_part_of_a_split_keeps_its_published_entries(tmp_path):

@@ -204,7 +204,7 @@ def run_generate(args: argparse.Namespace) -> int:
         f"{len(report.differ_from_published)} file(s) have other bytes than the published "
         "manifest, which is kept as it is:"
     )
-    verified = verify(report.folder)
+    verified = verify(report.folder, indices=range(report.generated + report.skipped))
     print(verified.summary())
     return _exit_status([verified])
 

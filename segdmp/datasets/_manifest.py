@@ -423,8 +423,8 @@ class VerifyReport:
     environment_differences : list of str
         How this environment differs from the one the reference was made in.
     not_compared : int
-        Published demonstrations that a partial regeneration (its own manifest lists fewer)
-        did not make, and which are therefore not compared.
+        Listed demonstrations left out of the comparison: the ones a partial regeneration
+        (its own manifest lists fewer) did not make, or those not in ``indices``.
     """
 
     folder: Path
@@ -477,7 +477,9 @@ class VerifyReport:
         if self.reference != self.folder / MANIFEST_NAME:
             lines.append(f"  compared with {self.reference}")
         if self.not_compared:
-            lines.append(f"  {self.not_compared} published demonstrations not regenerated here")
+            lines.append(
+                f"  {self.not_compared} listed demonstrations not compared (not made here)"
+            )
         lines += [check.line() for check in self.checks if check.status != SAME_BYTES]
         lines += [f"  unlisted: {name}" for name in self.unlisted]
         if self._with(WITHIN_TOLERANCE) or self._with(DIFFERENT):
@@ -487,7 +489,10 @@ class VerifyReport:
 
 
 def verify(
-    folder: str | Path, reference: str | Path | None = None, progress: bool = False
+    folder: str | Path,
+    reference: str | Path | None = None,
+    progress: bool = False,
+    indices: Iterable[int] | None = None,
 ) -> VerifyReport:
     """Compare the files of a split folder with a manifest, demonstration by demonstration.
 
@@ -499,6 +504,9 @@ def verify(
         A folder whose ``manifest.json`` is the published record (default: ``folder``'s own).
     progress : bool
         Show a tqdm bar.
+    indices : iterable of int, optional
+        Compare only these demonstrations (e.g. the first ``n`` that were just regenerated);
+        the others count as not compared.
 
     Each demonstration is "same bytes" when all its files have the listed sha256; otherwise
     its ``.npz`` is loaded and its :func:`demonstration_summary` compared with the listed one
@@ -518,6 +526,10 @@ def verify(
         made = {entry["index"] for entry in read_manifest(folder)["demonstrations"]}
         not_compared = sum(entry["index"] not in made for entry in demonstrations)
         demonstrations = [entry for entry in demonstrations if entry["index"] in made]
+    if indices is not None:
+        wanted = set(indices)
+        not_compared += sum(entry["index"] not in wanted for entry in demonstrations)
+        demonstrations = [entry for entry in demonstrations if entry["index"] in wanted]
     iterator: Iterable = demonstrations
     if progress:
         from tqdm.auto import tqdm

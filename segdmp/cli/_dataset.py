@@ -47,14 +47,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     gen = actions.add_parser(
         "generate",
         help="generate a split (resumable, deterministic, on Dask workers)",
-        description="Generate demonstrations 0..N-1 of a split into OUT with a manifest. "
-        "Files already on disk and verified are skipped; Ctrl-C or SIGTERM leaves only "
-        "complete files. The kit's own datasets/ folder is written only with --into-kit "
-        "(or when --out names it).",
+        description="Generate demonstrations 0..N-1 of a split into OUT with a manifest.\n"
+        "Files already on disk and verified are skipped; files that do not verify are made\n"
+        "again and replaced. Ctrl-C or SIGTERM leaves only complete files, and the next run\n"
+        "resumes. The kit's own datasets/ folder is written only with --into-kit (or when\n"
+        "--out names it); a manifest already there is the published record and is kept.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="exit status: 0 done (and, in a folder with a published manifest, the same "
-        "bytes); 3 the files differ from the published manifest within tolerance; 1 they "
-        "differ beyond it; 2 bad usage",
+        epilog="exit status:\n"
+        "  0  done (in a folder with a published manifest: the same bytes)\n"
+        "  3  the files differ from the published manifest, within tolerance\n"
+        "  1  they differ beyond it\n"
+        "  2  bad usage, an unwritable --out, no scheduler at --scheduler",
     )
     gen.add_argument("name", help="dataset name, e.g. insertion-v1 or pick-place-v1")
     gen.add_argument("--split", default=None, help="split to make (default: the only one, if one)")

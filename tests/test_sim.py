@@ -13,6 +13,7 @@ from segdmp.dmp import ForceCoupling  # noqa: E402
 from segdmp.sim import _robot  # noqa: E402
 from segdmp.sim._admittance import Admittance, AdmittanceParameters  # noqa: E402
 from segdmp.sim._cell import Cell  # noqa: E402
+from segdmp.sim._config import CellConfig  # noqa: E402
 from segdmp.sim._workpieces import workpiece_urdfs  # noqa: E402
 
 
@@ -38,7 +39,7 @@ def test_unknown_task_is_a_clear_error():
 
 
 def test_forward_kinematics_matches_pybullet():
-    with Cell("usb", sensor=sim.SensorModel.ideal()) as cell:
+    with Cell(CellConfig("usb", sensor=sim.SensorModel.ideal())) as cell:
         rng = np.random.default_rng(3)
         for _ in range(5):
             q = cell.q_home + rng.uniform(-0.4, 0.4, 6)
@@ -62,7 +63,7 @@ def test_ik_reaches_target():
 
 def test_ft_at_rest_reads_tool_weight_then_zero_after_compensation():
     weight = _robot.TOOL_MASS_KG * 9.81
-    with Cell("usb", sensor=sim.SensorModel.ideal()) as cell:
+    with Cell(CellConfig("usb", sensor=sim.SensorModel.ideal())) as cell:
         _, r, _ = _robot.forward_kinematics(cell.joint_state()[0])
         raw = cell.read_wrench(r, compensate=False)
         compensated = cell.read_wrench(r)
@@ -74,7 +75,7 @@ def test_ft_at_rest_reads_tool_weight_then_zero_after_compensation():
 
 
 def test_ft_with_default_noise_averages_to_the_weight():
-    with Cell("usb", seed=5) as cell:
+    with Cell(CellConfig("usb", seed=5)) as cell:
         _, r, _ = _robot.forward_kinematics(cell.joint_state()[0])
         samples = np.array([cell.read_wrench(r, compensate=False) for _ in range(125)])
     assert abs(samples[:, 2].mean() - _robot.TOOL_MASS_KG * 9.81) < 0.05

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from segdmp import quaternion
 from segdmp.sim import _quat
-from segdmp.sim._teach import minimum_jerk
+from segdmp.sim._human import minimum_jerk
 from segdmp.sim._workpieces import WORKPIECES, _octagon_prism
 
 unit = st.floats(-1.0, 1.0, allow_nan=False)

@@ -7,20 +7,19 @@ import math
 
 import numpy as np
 
+from segdmp.sim._workpieces import Workpiece
+
 FAILURES = ("stuck_on_rim", "jammed", "dropped", "collision", "timeout")
 ROBOT_CONTACT_LIMIT_N = 5.0
 """Contact force between the robot (not the part) and the fixture or bench that counts as a
 collision (a real cell would protective-stop)."""
 PART_FORCE_LIMIT_N = 150.0
 """Part contact force at which the cell protective-stops: the UR5's default force limit (150 N).
-The simulated human pushes a part through a stall at the bore entry with 30-70 N of contact
-force (pipe seeds 4-5 and most ring seeds of ``bench/replay_success.py``), and the stiff replay of
-that path needs more than the compliant hand did: the earlier 50 N stop ended such replays just
-before the part popped in (pipe seed 4)."""
+A stiff replay of a path on which the compliant hand pushed the part through a stall at the bore
+entry needs more force there than the hand did (``bench/replay_success.py`` prints the teaching
+and replay peaks; ``tests/test_sim.py`` checks one such replay against this limit)."""
 SEAT_TOLERANCE_M = 0.0005
 PLACE_TOLERANCE_M = 0.005
-
-_SYMMETRY_RAD = {"usb": math.pi, "usb-b": math.pi, "pipe": math.pi / 4, "ring": math.pi / 4}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -74,11 +73,15 @@ class ExecutionOutcome:
         }
 
 
-def yaw_error(task: str, rotation_in_fixture: np.ndarray) -> float:
-    """Yaw of the part in the fixture frame, folded by the part's symmetry."""
+def fold_angle(angle_rad: float, period_rad: float) -> float:
+    """``angle`` folded into ``[-period / 2, period / 2)``."""
+    return (angle_rad + period_rad / 2) % period_rad - period_rad / 2
+
+
+def yaw_error(piece: Workpiece, rotation_in_fixture: np.ndarray) -> float:
+    """Yaw of the part in the fixture frame, folded by the fit's symmetry."""
     yaw = math.atan2(rotation_in_fixture[1, 0], rotation_in_fixture[0, 0])
-    period = _SYMMETRY_RAD.get(task, math.pi / 2)
-    return float((yaw + period / 2) % period - period / 2)
+    return float(fold_angle(yaw, piece.insertion_symmetry_rad))
 
 
 def tilt_of(rotation_in_fixture: np.ndarray) -> float:
@@ -92,7 +95,7 @@ def classify(
     piece = cell.piece
     rel_pos, rel_rot = cell.part_in_fixture()
     lateral = float(math.hypot(rel_pos[0], rel_pos[1]))
-    yaw = yaw_error(piece.name, rel_rot)
+    yaw = yaw_error(piece, rel_rot)
     path_array = np.asarray(path, dtype=np.float64).reshape(-1, 3)
     if piece.insertion:
         depth = float(-rel_pos[2])

@@ -7,31 +7,29 @@ import numpy as np
 from segdmp import quaternion
 from segdmp.data import Demonstration, Phase
 
+_FIELDS = (
+    "t_s",
+    "position_m",
+    "quaternion_wxyz",
+    "linear_velocity_mps",
+    "angular_velocity_radps",
+    "force_N",
+    "torque_Nm",
+    "gripper_command",
+    "gripper_width_m",
+    "human_force_N",
+    "joint_positions_rad",
+)
+
 
 class Recorder:
     """Collects per-tick samples; :meth:`demonstration` builds the validated record."""
 
     def __init__(self) -> None:
-        self.rows: dict[str, list] = {
-            name: []
-            for name in (
-                "t_s",
-                "position_m",
-                "quaternion_wxyz",
-                "linear_velocity_mps",
-                "angular_velocity_radps",
-                "force_N",
-                "torque_Nm",
-                "gripper_command",
-                "gripper_width_m",
-                "phase",
-                "human_force_N",
-                "joint_positions_rad",
-            )
-        }
+        self._rows: dict[str, list] = {name: [] for name in _FIELDS}
 
     def __len__(self) -> int:
-        return len(self.rows["t_s"])
+        return len(self._rows["t_s"])
 
     def add(
         self,
@@ -42,11 +40,12 @@ class Recorder:
         wrench,
         gripper_command: bool,
         gripper_width_m: float,
-        phase: Phase,
         human_force_N,
         q_rad,
     ) -> None:
-        rows = self.rows
+        """One sample: TCP pose (rotation matrix), twist, wrist wrench, gripper, hand force,
+        joint angles."""
+        rows = self._rows
         rows["t_s"].append(t_s)
         rows["position_m"].append(np.array(position_m, dtype=np.float64))
         rows["quaternion_wxyz"].append(np.array(rotation, dtype=np.float64))  # converted at the end
@@ -56,14 +55,20 @@ class Recorder:
         rows["torque_Nm"].append(np.array(wrench[3:]))
         rows["gripper_command"].append(1 if gripper_command else 0)
         rows["gripper_width_m"].append(float(gripper_width_m))
-        rows["phase"].append(int(phase))
         rows["human_force_N"].append(np.array(human_force_N, dtype=np.float64))
         rows["joint_positions_rad"].append(np.array(q_rad, dtype=np.float64))
 
-    def demonstration(self, insertion_intervals, metadata: dict) -> Demonstration:
-        arrays = {name: np.asarray(values) for name, values in self.rows.items()}
+    def demonstration(self, metadata: dict, phase=None, insertion_intervals=()) -> Demonstration:
+        """The recording; ``phase`` per sample (default :attr:`Phase.OTHER` throughout) and the
+        ``insertion_intervals`` come from ground-truth labelling."""
+        arrays = {name: np.asarray(values) for name, values in self._rows.items()}
         arrays["gripper_command"] = arrays["gripper_command"].astype(np.int8)
-        arrays["phase"] = arrays["phase"].astype(np.int8)
+        n = len(self)
+        arrays["phase"] = (
+            np.full(n, int(Phase.OTHER), dtype=np.int8)
+            if phase is None
+            else np.asarray(phase).astype(np.int8)
+        )
         # rotation matrices -> quaternions in one vectorised call, signs kept continuous
         # (q and -q are the same rotation)
         rotations = arrays["quaternion_wxyz"]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from segdmp.sim._cell import Cell
+from segdmp.sim._config import CellConfig
 
 
 def render_still(
@@ -31,20 +32,20 @@ def render_still(
     """
     if not (16 <= width <= 2048 and 16 <= height <= 2048):
         raise ValueError(f"image size {width} x {height} must be 16..2048 pixels per side")
-    cell = Cell(task, goal_offset_m=goal_offset_m, visuals=True)
+    cell = Cell(CellConfig(task, goal_offset_m=goal_offset_m, visuals=True))
     try:
         if joint_positions_rad is not None:
             q = np.asarray(joint_positions_rad, dtype=np.float64)
             if q.shape != (6,) or not np.all(np.isfinite(q)):
                 raise ValueError(f"joint_positions_rad must be 6 finite angles, got {q.shape}")
             cell.reset_arm(q)
-        c, p = cell.client, cell.p
+        c = cell.client
         view = c.computeViewMatrixFromYawPitchRoll(
             list(target_m), distance_m, yaw_deg, pitch_deg, 0.0, 2
         )
         projection = c.computeProjectionMatrixFOV(45.0, width / height, 0.05, 5.0)
         _, _, rgba, _, _ = c.getCameraImage(
-            width, height, view, projection, renderer=p.ER_TINY_RENDERER
+            width, height, view, projection, renderer=c.ER_TINY_RENDERER
         )
         image = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)
         return image[:, :, :3].copy()

@@ -45,6 +45,9 @@ import numpy as np
 from segdmp._atomic import atomic_write_text
 from segdmp.sim import _quat
 
+CONTROL_HZ = 125.0
+"""The arm's control rate: the UR5's RTDE rate, which the paper records at."""
+
 ARM_JOINTS = (
     "shoulder_pan_joint",
     "shoulder_lift_joint",
@@ -252,7 +255,7 @@ def cell_robot_urdf_path(visuals: bool = True) -> Path:
     return path
 
 
-# -- kinematics (pure numpy, checked against pybullet in tests/test_sim_robot.py) -------------
+# -- kinematics (pure numpy; tests/test_sim.py checks it against pybullet) ---------------------
 
 
 @dataclass(frozen=True)
@@ -308,6 +311,19 @@ def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
             [t * x * z - s * y, t * y * z + s * x, t * z * z + c],
         ]
     )
+
+
+def cross(a, b) -> np.ndarray:
+    """Cross product of two 3-vectors (np.cross is slow for single vectors)."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
+
+
+def rot_z(angle_rad: float) -> np.ndarray:
+    """Rotation matrix about z."""
+    c, s = np.cos(angle_rad), np.sin(angle_rad)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def _cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:

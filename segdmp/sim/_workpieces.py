@@ -24,31 +24,29 @@ workpiece      peg / hole                          clearance    chamfer    seat 
 
 All but the square peg are transition-tight (0.1-0.2 mm total clearance), as in the paper; the
 square peg is a clearance fit. The paper's PVC tube is its tightest fit; here the octagonal pipe
-and the ring get 0.2 mm because at 0.1-0.15 mm their stiff, position-controlled replay jammed
-at the bore entry in some seeds even on the demonstrated path (0.1 mm of tracking drift is
-then more than the 0.05-0.075 mm per side; the real tube is round and slightly elastic). Even
-at 0.2 mm, replaying a demonstration's own path exactly (stiff, no force control) succeeds for
-8 of 10 pipe and 7 of 10 ring seeds, against 9-10 of 10 for the USB plug and the square peg
-(``bench/replay_success.py`` measures it): the failing ones stall where the part enters the
-bore, as the paper's demonstrations "already close to failure" did (its Sec. VII-A). The ring's
-friction of 0.10 is greased steel.
+and the ring get 0.2 mm, because at tighter fits a stiff, position-controlled replay of the
+demonstrated path jams at the bore entry when its tracking drifts by a fraction of the gap (the
+real tube is round and slightly elastic). Even so, replaying a demonstration's own path exactly
+(stiff, no force control) fails for some pipe and ring seeds where it succeeds for nearly every
+USB plug and square peg (``bench/replay_success.py`` measures the rates): the failing ones stall
+where the part enters the bore, as the paper's demonstrations "already close to failure" did
+(its Sec. VII-A). The ring's friction of 0.10 is greased steel.
 
 Snap fits (:class:`Detent`). Rigid boxes cannot flex, so a snap fit is a force on the part
-along the fixture axis. Before the crest the snap's springs resist like friction of a
-depth-dependent size, rising linearly to the peak over ``width_m`` (an elasto-plastic model:
-a 5 kN/m spring to an anchor that slides once the force reaches the limit, so a part at rest
-is held and a released part is never pushed out); past the crest they pull the part in with
-half the peak, falling to zero over ``width_m / 2``: the click. The ring clicks into the
-shaft's groove (crest 1 mm before it is seated, 2.5 N over 1.5 mm); the USB-A plug's latch
-springs catch 1.5 mm before it is seated (3 N over 1 mm). Both are softer than real parts (a
-USB 2.0 plug may take up to 35 N): with peaks of 6-8 N the part snapped onto the seat fast
-enough to make the teaching admittance loop bounce on it (30-50 N, the impact instability
-real admittance controllers show); at these values the click is felt and seen (a stall, then
-a jump in velocity), though the teacher's stored push can still drive the part onto its seat
-hard (usb seed 0: 39.3 N, ``metadata["outcome"]["peak_force_N"]``) and the admittance loop can
-bounce it back over the crest; the simulated human therefore lets go only after the part has
-rested on its seat for 0.3 s in a row, and presses again (with a wiggle) when it has not. The
-pipe and the square peg have none.
+along the fixture axis (applied by :mod:`segdmp.sim._snap_fit`). Before the crest the snap's
+springs resist like friction of a depth-dependent size, rising linearly to the peak over
+``width_m`` (an elasto-plastic model: a 5 kN/m spring to an anchor that slides once the force
+reaches the limit, so a part at rest is held and a released part is never pushed out); past the
+crest they pull the part in with half the peak, falling to zero over ``width_m / 2``: the click.
+The ring clicks into the shaft's groove (crest 1 mm before it is seated, 2.5 N over 1.5 mm); the
+USB-A plug's latch springs catch 1.5 mm before it is seated (3 N over 1 mm). Both are softer than
+real parts (a USB 2.0 plug may take up to 35 N): a stiffer snap drives the part onto its seat
+fast enough to make the teaching admittance loop bounce on it (the impact instability real
+admittance controllers show). At these values the click is felt and seen (a stall, then a jump
+in velocity); the teacher's stored push can still drive the part onto its seat hard and the
+admittance loop can bounce it back over the crest, so the simulated human lets go only after the
+part has rested on its seat for 0.3 s in a row, and presses again (with a wiggle) when it has
+not. The pipe and the square peg have none.
 """
 
 from __future__ import annotations
@@ -162,6 +160,10 @@ class Workpiece:
         Height of the part frame at its start (resting in its holder or on the bench).
     insertion : bool
         False for pick-and-place style tasks (no hole).
+    friction : float
+        Coefficient of friction of the part on the fixture, holder and bench.
+    grasp_symmetry_rad, insertion_symmetry_rad : float
+        Symmetry of the gripped profile and of the fit about their axes.
     detent : Detent or None
         The snap fit's click, if the fit has one.
     """
@@ -185,6 +187,9 @@ class Workpiece:
     friction: float = 0.3
     grasp_symmetry_rad: float = math.pi / 2
     """The gripped profile's symmetry (square blocks 90 deg, the octagonal ring 45 deg)."""
+    insertion_symmetry_rad: float = math.pi / 2
+    """The fit's symmetry about the fixture axis: a yaw error is folded by it (the USB plug
+    180 deg, the octagonal pipe and ring 45 deg, square pegs and blocks 90 deg)."""
     detent: Detent | None = None
 
     def parameters(self) -> dict:
@@ -365,6 +370,7 @@ def _build() -> dict[str, Workpiece]:
         fixture_top_m=rig_depth + 0.01,
         start_xy_m=(0.35, -0.20),
         start_z_m=0.002 + 0.0,
+        insertion_symmetry_rad=math.pi,
         detent=Detent(crest_depth_m=plug[2] - 0.0015, peak_force_N=3.0, width_m=0.001),
     )
     # Rig B holds a USB socket and the pipe bore side by side (Fig. 4 B)
@@ -417,6 +423,7 @@ def _build() -> dict[str, Workpiece]:
         start_xy_m=(0.35, -0.20),
         start_z_m=0.002,
         friction=0.15,  # PVC on the rig's smooth plastic
+        insertion_symmetry_rad=math.pi / 4,
     )
     # Retainer ring over the housing shaft (Fig. 4 E, F): the bore is in the moving part
     shaft_flats, shaft_len = 0.0200, 0.0200
@@ -436,6 +443,7 @@ def _build() -> dict[str, Workpiece]:
         part_mass_kg=0.015,
         grasp_in_part_m=(0.0, 0.0, 0.016),
         grasp_symmetry_rad=math.pi / 4,
+        insertion_symmetry_rad=math.pi / 4,
         friction=0.10,  # greased steel on steel (0.05-0.15 in handbooks)
         grasp_width_m=shaft_flats + ring_clear + 2 * ring_wall,
         clearance_m=ring_clear,

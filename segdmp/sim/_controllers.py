@@ -1,0 +1,297 @@
+"""Controllers that follow a trajectory, and the registry ``segdmp replay --controller`` uses.
+
+:class:`TrajectoryTracker` follows a TCP pose trajectory on the 125 Hz grid, stiffly (position
+control through the joint PD), pressing the gripper button at its events; :class:`ForceControlled`
+wraps it with the paper's force P-controller (eqs. 13-14). A controller *factory* takes the
+:class:`ReferenceTrajectory` to follow and returns a :class:`~segdmp.sim.Controller`;
+:func:`register_controller` makes one available by name (see the :mod:`segdmp.sim` docstring).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from segdmp.data import Demonstration
+from segdmp.dmp import ForceCoupling
+from segdmp.sim import _quat, _robot
+from segdmp.sim._cell import Cell
+from segdmp.sim._episode import Command, Controller, Observation
+from segdmp.sim._robot import CONTROL_HZ
+
+__all__ = [
+    "ReferenceTrajectory",
+    "TrajectoryTracker",
+    "ForceControlled",
+    "ControllerFactory",
+    "CONTROLLERS",
+    "register_controller",
+    "controller_factory",
+]
+
+SETTLE_S = 0.5
+"""Time the last pose is held after a trajectory ends, before the outcome is judged."""
+START_SETTLE_S = 0.2
+"""Time the arm rests at the first pose before the trajectory starts."""
+
+
+def _as_pose_trajectory(trajectory) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Accept a (t_s, positions_m, quaternions_wxyz) tuple, a Demonstration (``t_s``,
+    ``position_m``, ``quaternion_wxyz``) or a :class:`segdmp.dmp.PoseTrajectory` rollout
+    (``t``, ``positions``, ``quaternions``)."""
+    if isinstance(trajectory, Demonstration) or hasattr(trajectory, "position_m"):
+        t, pos, quat = trajectory.t_s, trajectory.position_m, trajectory.quaternion_wxyz
+    elif hasattr(trajectory, "positions") and hasattr(trajectory, "quaternions"):
+        if trajectory.positions is None:
+            raise ValueError("trajectory has no positions (a QuaternionDMP rollout?)")
+        t, pos, quat = trajectory.t, trajectory.positions, trajectory.quaternions
+    else:
+        try:
+            t, pos, quat = trajectory
+        except (TypeError, ValueError) as err:
+            raise ValueError(
+                "trajectory must be (t_s, positions_m, quaternions_wxyz), a Demonstration or an "
+                "object with t_s, position_m and quaternion_wxyz"
+            ) from err
+    t = np.asarray(t, dtype=np.float64)
+    pos = np.asarray(pos, dtype=np.float64)
+    quat = np.asarray(quat, dtype=np.float64)
+    n = t.shape[0] if t.ndim == 1 else -1
+    if t.ndim != 1 or n < 2:
+        raise ValueError(f"trajectory t_s must be 1-D with >= 2 samples, got shape {t.shape}")
+    if pos.shape != (n, 3):
+        raise ValueError(f"trajectory positions_m must have shape ({n}, 3), got {pos.shape}")
+    if quat.shape != (n, 4):
+        raise ValueError(f"trajectory quaternions_wxyz must have shape ({n}, 4), got {quat.shape}")
+    for name, arr in (("t_s", t), ("positions_m", pos), ("quaternions_wxyz", quat)):
+        if not np.all(np.isfinite(arr)):
+            k = int(np.argwhere(~np.isfinite(arr))[0][0])
+            raise ValueError(f"trajectory {name} has NaN or inf at sample {k}")
+    if np.any(np.diff(t) <= 0):
+        k = int(np.flatnonzero(np.diff(t) <= 0)[0])
+        raise ValueError(f"trajectory t_s is not strictly increasing at samples {k}, {k + 1}")
+    if np.max(np.abs(pos)) > 2.0:
+        raise ValueError(
+            f"trajectory positions_m reach {np.max(np.abs(pos)):.1f}: metres expected (mm given?)"
+        )
+    norms = np.linalg.norm(quat, axis=1)
+    if np.any(np.abs(norms - 1.0) > 1e-3):
+        k = int(np.argmax(np.abs(norms - 1.0)))
+        raise ValueError(
+            f"trajectory quaternion {k} has norm {norms[k]:.4f}; unit [w, x, y, z] expected"
+        )
+    return t, pos, quat / norms[:, None]
+
+
+def _resample(t, pos, quat) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Onto the 125 Hz grid from t[0]; positions linear, quaternions normalised linear
+    (neighbouring samples are close, so this equals slerp to well below a micro-radian)."""
+    grid = t[0] + np.arange(int(np.floor((t[-1] - t[0]) * CONTROL_HZ + 1e-9)) + 1) / CONTROL_HZ
+    if grid.shape == t.shape and np.allclose(grid, t, atol=1e-9, rtol=0):
+        return t, pos, quat
+    quat = quat.copy()
+    for k in range(1, len(quat)):
+        if np.dot(quat[k], quat[k - 1]) < 0:
+            quat[k] = -quat[k]
+    pos_g = np.column_stack([np.interp(grid, t, pos[:, i]) for i in range(3)])
+    quat_g = np.column_stack([np.interp(grid, t, quat[:, i]) for i in range(4)])
+    quat_g /= np.linalg.norm(quat_g, axis=1)[:, None]
+    return grid, pos_g, quat_g
+
+
+def _validate_events(events) -> tuple[tuple[float, bool], ...]:
+    parsed = []
+    for item in events:
+        try:
+            time_s, action = item
+        except (TypeError, ValueError) as err:
+            raise ValueError(f"gripper event {item!r} must be (time_s, 'close'|'open')") from err
+        if action not in ("close", "open"):
+            raise ValueError(f"gripper event action must be 'close' or 'open', got {action!r}")
+        if not np.isfinite(time_s):
+            raise ValueError(f"gripper event time {time_s!r} is not finite")
+        parsed.append((float(time_s), action == "close"))
+    times = [e[0] for e in parsed]
+    if times != sorted(times):
+        raise ValueError(f"gripper events must be sorted by time, got {times}")
+    return tuple(parsed)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class ReferenceTrajectory:
+    """A TCP pose trajectory on the 125 Hz grid with its gripper events: what to follow.
+
+    Build it with :meth:`of`. Attributes: ``t_s`` (N,), ``position_m`` (N, 3),
+    ``quaternion_wxyz`` (N, 4) and ``rotation`` (N, 3, 3), base frame; ``gripper_events``,
+    ``(time_s, close)`` pairs on the trajectory's clock; ``settle_s``, how long the last pose
+    is held before the outcome is judged.
+    """
+
+    t_s: np.ndarray
+    position_m: np.ndarray
+    quaternion_wxyz: np.ndarray
+    rotation: np.ndarray
+    gripper_events: tuple[tuple[float, bool], ...]
+    settle_s: float = SETTLE_S
+
+    @classmethod
+    def of(cls, trajectory, gripper_events: Sequence = (), settle_s: float = SETTLE_S):
+        """Validate and resample a trajectory (see :func:`segdmp.sim.execute`)."""
+        if not np.isfinite(settle_s) or not 0.0 <= settle_s <= 60.0:
+            raise ValueError(f"settle_s must be in [0, 60] s, got {settle_s}")
+        t, pos, quat = _resample(*_as_pose_trajectory(trajectory))
+        rotation = np.array([_quat.to_matrix(q) for q in quat])
+        return cls(t, pos, quat, rotation, _validate_events(gripper_events), float(settle_s))
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.t_s[-1] - self.t_s[0])
+
+
+class TrajectoryTracker:
+    """Follow a :class:`ReferenceTrajectory` stiffly, pressing the gripper at its events.
+
+    ``reset`` puts the arm at rest at the first pose (damped-least-squares IK from the home
+    pose) and lets it settle for 0.2 s; then one pose per tick, the last one held for
+    ``settle_s``.
+    """
+
+    def __init__(self, reference: ReferenceTrajectory) -> None:
+        self.reference = reference
+        self._n = len(reference.t_s) + int(round(reference.settle_s * CONTROL_HZ))
+        self._k = 0
+        self._event = 0
+        self._press: bool | None = None
+        self._press_tick = -1
+        self.trajectory_time_s = float(reference.t_s[0])
+
+    def reset(self, cell: Cell) -> np.ndarray:
+        ref = self.reference
+        q_start = _robot.solve_ik(ref.position_m[0], ref.rotation[0], cell.q_home, iterations=100)
+        cell.reset_arm(q_start)
+        for _ in range(int(START_SETTLE_S * CONTROL_HZ)):
+            cell.step(q_start)
+        self._k = 0
+        self._event = 0
+        self._press_tick = -1
+        return q_start
+
+    def done(self) -> bool:
+        return self._k >= self._n
+
+    def _tick_time_s(self) -> float:
+        return self.reference.t_s[0] + self._k / CONTROL_HZ
+
+    def scheduled_gripper(self) -> bool | None:
+        """The gripper event due at this tick (the last one, if several), or None: pressed at
+        the start of the tick, before the robot senses it."""
+        if self._press_tick != self._k:
+            t_k = self._tick_time_s()
+            events = self.reference.gripper_events
+            self._press = None
+            while self._event < len(events) and events[self._event][0] <= t_k + 1e-9:
+                self._press = events[self._event][1]
+                self._event += 1
+            self._press_tick = self._k
+        return self._press
+
+    def act(self, observation: Observation) -> Command:
+        ref, k = self.reference, self._k
+        i = min(k, len(ref.t_s) - 1)
+        self.trajectory_time_s = self._tick_time_s()
+        press = self.scheduled_gripper()
+        self._k += 1
+        return Command(ref.position_m[i], ref.rotation[i], gripper_closed=press)
+
+
+class ForceControlled:
+    """The paper's force P-controller (eqs. 13-14) around a :class:`TrajectoryTracker`.
+
+    While ``coupling.active(t)`` on the trajectory's clock, the wrench low-passed at 20 Hz
+    shifts and turns the tracker's target: ``y = y_T + K_F q F q^-1`` and
+    ``q = exp(K_M q M q^-1) q_T``, with ``q`` the measured orientation
+    (:meth:`segdmp.dmp.ForceCoupling.offset`). Its gains must keep ``K_F`` x 4.5 kN/m and
+    ``K_M`` x 2000 N m/rad below ~0.5 or the set-point loop oscillates in contact.
+    """
+
+    CUTOFF_HZ = 20.0
+
+    def __init__(self, tracker: TrajectoryTracker, coupling: ForceCoupling) -> None:
+        if not isinstance(coupling, ForceCoupling):
+            raise TypeError(f"coupling must be a ForceCoupling, got {type(coupling).__name__}")
+        self.tracker = tracker
+        self.coupling = coupling
+        self._alpha = 1.0 - np.exp(-2.0 * np.pi * self.CUTOFF_HZ / CONTROL_HZ)
+        self._filtered = np.zeros(6)
+
+    def reset(self, cell: Cell) -> np.ndarray:
+        self._filtered = np.zeros(6)
+        return self.tracker.reset(cell)
+
+    def done(self) -> bool:
+        return self.tracker.done()
+
+    def scheduled_gripper(self) -> bool | None:
+        return self.tracker.scheduled_gripper()
+
+    def act(self, observation: Observation) -> Command:
+        command = self.tracker.act(observation)
+        if not self.coupling.active(self.tracker.trajectory_time_s):
+            return command
+        self._filtered += self._alpha * (observation.wrench - self._filtered)
+        shift, turn = self.coupling.offset(
+            _quat.from_matrix(observation.rotation), self._filtered[:3], self._filtered[3:]
+        )
+        return dataclasses.replace(
+            command,
+            position_m=command.position_m + shift,
+            rotation=_quat.to_matrix(turn) @ command.rotation,
+        )
+
+
+ControllerFactory = Callable[[ReferenceTrajectory], Controller]
+"""Makes the controller of one episode from the trajectory it is to follow."""
+
+CONTROLLERS: dict[str, ControllerFactory] = {}
+"""Controllers by name, for ``segdmp replay --controller NAME`` (use :func:`register_controller`
+to add one)."""
+_NAME = re.compile(r"^[a-z][a-z0-9_-]{0,39}$")
+
+
+def register_controller(name: str, factory: ControllerFactory, replace: bool = False) -> None:
+    """Make ``factory`` available as ``name`` (lower case letters, digits, ``-`` and ``_``).
+
+    Raises ValueError for a bad name, a name already taken (unless ``replace``) or a factory
+    that is not callable.
+    """
+    if not isinstance(name, str) or not _NAME.match(name):
+        raise ValueError(
+            f"controller name {name!r}: use 1-40 lower-case letters, digits, '-' or '_', "
+            "starting with a letter"
+        )
+    if not callable(factory):
+        raise ValueError(f"controller {name!r}: the factory must be callable, got {factory!r}")
+    if name in CONTROLLERS and not replace:
+        raise ValueError(f"controller {name!r} is already registered (pass replace=True)")
+    CONTROLLERS[name] = factory
+
+
+def controller_factory(name: str) -> ControllerFactory:
+    """The factory registered as ``name``, with a clear error listing the others."""
+    try:
+        return CONTROLLERS[name]
+    except KeyError:
+        raise ValueError(
+            f"unknown controller {name!r}; registered: {', '.join(sorted(CONTROLLERS))}"
+        ) from None
+
+
+def _force_controlled(reference: ReferenceTrajectory) -> ForceControlled:
+    return ForceControlled(TrajectoryTracker(reference), ForceCoupling())
+
+
+register_controller("track", TrajectoryTracker)
+register_controller("force-control", _force_controlled)

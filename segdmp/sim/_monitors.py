@@ -1,0 +1,123 @@
+"""Monitors of an episode: the ground truth no controller sees.
+
+:class:`OutcomeMonitor` keeps the books an outcome is judged from: the peak contact force
+between part and fixture, the part's path in the fixture frame from the entrance on, whether the
+robot itself touched the fixture or bench (a collision), and, when asked, the cell's protective
+stop. :class:`GroundTruthLabels` labels every sample with its task phase and finds the
+insertion: from the first part-fixture contact in the insertion approach to the release.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from segdmp.data import Phase
+from segdmp.sim._cell import Cell
+from segdmp.sim._episode import Command, Observation
+from segdmp.sim._outcome import PART_FORCE_LIMIT_N, ROBOT_CONTACT_LIMIT_N
+
+__all__ = ["OutcomeMonitor", "GroundTruthLabels"]
+
+_ENTRANCE_XY_M = 0.01
+_ENTRANCE_ABOVE_M = 0.005
+
+
+class OutcomeMonitor:
+    """Contact, peak force, insertion path and collisions; optionally a protective stop.
+
+    Parameters
+    ----------
+    protective_stop : bool
+        Stop the episode after a tick with a collision or a part contact force above
+        :data:`segdmp.sim.PART_FORCE_LIMIT_N` (150 N, the UR5's default stop), as a real cell
+        would; the part's position then decides between rim and jam. A teaching human is
+        never stopped.
+
+    Attributes
+    ----------
+    peak_force_N : float
+        Largest total normal force between the part and the fixture so far.
+    path_m : list of (3,) arrays
+        The part frame in the fixture frame, every tick from the first part-fixture contact
+        (or, for an insertion, the part within 10 mm of the axis and 5 mm above the entrance).
+    collided : bool
+        The robot (not the part) has touched the fixture, holder or bench with more than
+        :data:`segdmp.sim._outcome.ROBOT_CONTACT_LIMIT_N`.
+    """
+
+    def __init__(self, protective_stop: bool = True) -> None:
+        self.protective_stop = bool(protective_stop)
+        self.reset(None)
+
+    def reset(self, cell: Cell | None) -> None:
+        self.peak_force_N = 0.0
+        self.path_m: list[np.ndarray] = []
+        self.collided = False
+        self._entrance_seen = False
+        self._stop = False
+
+    def observe(self, cell: Cell, observation: Observation, command: Command, index: int) -> None:
+        contact = cell.contact_force_N(cell.part, cell.fixture)
+        self.peak_force_N = max(self.peak_force_N, contact)
+        rel, _ = cell.part_in_fixture()
+        if contact > 0 or (
+            cell.piece.insertion
+            and abs(rel[0]) < _ENTRANCE_XY_M
+            and abs(rel[1]) < _ENTRANCE_XY_M
+            and rel[2] < _ENTRANCE_ABOVE_M
+        ):
+            self._entrance_seen = True
+        if self._entrance_seen:
+            self.path_m.append(rel)
+        self.collided = self.collided or cell.robot_contact_force_N() > ROBOT_CONTACT_LIMIT_N
+        self._stop = self.protective_stop and (self.collided or contact > PART_FORCE_LIMIT_N)
+
+    @property
+    def stop_requested(self) -> bool:
+        return self._stop
+
+
+class GroundTruthLabels:
+    """The task phase of every sample and the insertion interval.
+
+    The phase is the one the controller reports (:attr:`Command.phase`), except from the first
+    contact between part and fixture while the controller is in the insertion approach up to the
+    release of the gripper: that is the insertion, ``[start, end)`` in sample indices.
+    """
+
+    def __init__(self) -> None:
+        self.reset(None)
+
+    def reset(self, cell: Cell | None) -> None:
+        self._phases: list[int] = []
+        self._start: int | None = None
+        self._end: int | None = None
+
+    def observe(self, cell: Cell, observation: Observation, command: Command, index: int) -> None:
+        phase = Phase.OTHER if command.phase is None else command.phase
+        if (
+            cell.piece.insertion
+            and self._start is None
+            and phase == Phase.INSERTION_APPROACH
+            and cell.contact_force_N(cell.part, cell.fixture) > 0
+        ):
+            self._start = index
+        if self._start is not None and self._end is None and not cell.gripper_closed:
+            self._end = index
+        if self._start is not None and self._end is None:
+            phase = Phase.INSERTION
+        self._phases.append(int(phase))
+
+    @property
+    def stop_requested(self) -> bool:
+        return False
+
+    def labels(self, n_samples: int) -> tuple[np.ndarray, list[list[int]]]:
+        """``(phase per sample, insertion intervals)``; an insertion still under way at the end
+        ends with the recording."""
+        if len(self._phases) != n_samples:
+            raise RuntimeError(f"labelled {len(self._phases)} ticks of {n_samples} samples")
+        if self._start is None:
+            return np.asarray(self._phases), []
+        end = n_samples if self._end is None else self._end
+        return np.asarray(self._phases), [[self._start, end]]

@@ -13,7 +13,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import IO
 
-__all__ = ["atomic_write", "atomic_write_bytes", "atomic_write_text"]
+__all__ = ["atomic_write", "atomic_write_bytes", "atomic_write_text", "check_writable"]
 
 
 @contextlib.contextmanager
@@ -58,3 +58,31 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> None:
     """Write ``text`` (UTF-8) to ``path`` atomically."""
     with atomic_write(path, "w") as handle:
         handle.write(text)
+
+
+def check_writable(path: str | os.PathLike) -> Path:
+    """Refuse, before any work is done, a file that could not be written; return it as a Path.
+
+    Probes the nearest existing folder on the way to ``path`` by creating (and removing) a
+    temporary file there, which is what :func:`atomic_write` will do.
+
+    Raises
+    ------
+    ValueError
+        When ``path`` is a folder, or its folder cannot be created or written, with the reason.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{path}: is a folder, not a file")
+    folder = path.parent
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    if not folder.is_dir():
+        raise ValueError(f"{path}: cannot write here ({folder} is not a folder)")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".segdmp-write-check-", dir=folder)
+    except OSError as err:
+        raise ValueError(f"{path}: cannot write here ({err.strerror or err})") from None
+    os.close(fd)
+    os.unlink(probe)
+    return path

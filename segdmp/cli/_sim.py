@@ -3,8 +3,55 @@
 from __future__ import annotations
 
 import argparse
+import importlib
+import importlib.util
 import json
+import math
+import sys
 from pathlib import Path
+
+from segdmp.cli._progress import add_progress_arguments, wants_progress
+
+
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return value
+
+
+def _offset_mm(text: str) -> float:
+    """A goal offset component in millimetres, within the cell's range (checked at parse time)."""
+    from segdmp.sim._config import MAX_GOAL_OFFSET_M
+
+    value = _finite(text)
+    limit_mm = 1000.0 * MAX_GOAL_OFFSET_M
+    if abs(value) > limit_mm:
+        raise argparse.ArgumentTypeError(
+            f"{text} mm moves the goal more than {limit_mm:g} mm (each of DX DY DZ must be "
+            f"within +-{limit_mm:g} mm)"
+        )
+    return value
+
+
+def _yaw_deg(text: str) -> float:
+    value = _finite(text)
+    if abs(value) > 180.0:
+        raise argparse.ArgumentTypeError(f"{text} degrees: must be within +-180 degrees")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if not 0 <= value < 2**63:
+        raise argparse.ArgumentTypeError(f"{value} must be in [0, 2**63)")
+    return value
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -12,37 +59,60 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "teach", help="a simulated human demonstrates a task in the UR5 cell; writes a .npz"
     )
     teach.add_argument("--task", help="workpiece or task name (see --list-tasks)")
-    teach.add_argument("--seed", type=int, default=0, help="demonstrator and sensor seed")
-    teach.add_argument("--out", type=Path, help="output demonstration file (.npz)")
+    teach.add_argument("--seed", type=_seed, default=0, help="demonstrator and sensor seed")
+    teach.add_argument(
+        "--out", type=Path, help="output demonstration file (.npz; an existing file is replaced)"
+    )
     teach.add_argument(
         "--goal-offset-mm",
-        type=float,
+        type=_offset_mm,
         nargs=3,
         default=(0.0, 0.0, 0.0),
         metavar=("DX", "DY", "DZ"),
-        help="shift of the goal fixture, millimetres",
+        help="shift of the goal fixture, millimetres (each within +-200 mm)",
     )
-    teach.add_argument("--goal-yaw-deg", type=float, default=0.0, help="goal fixture yaw, degrees")
+    teach.add_argument(
+        "--goal-yaw-deg", type=_yaw_deg, default=0.0, help="goal fixture yaw, degrees (+-180)"
+    )
     teach.add_argument("--list-tasks", action="store_true", help="print the task names and exit")
+    add_progress_arguments(teach)
     teach.set_defaults(func=run_teach)
 
     replay = subparsers.add_parser(
         "replay", help="replay a demonstration's TCP path and gripper events in the cell"
     )
-    replay.add_argument("demo", type=Path, help="demonstration file (.npz)")
+    replay.add_argument("demo", type=Path, nargs="?", help="demonstration file (.npz)")
     replay.add_argument(
         "--goal-offset-mm",
-        type=float,
+        type=_offset_mm,
         nargs=3,
         default=None,
         metavar=("DX", "DY", "DZ"),
         help="extra shift of the goal fixture relative to the recorded goal, millimetres",
+    )
+    replay.add_argument(
+        "--controller",
+        default="track",
+        metavar="NAME",
+        help="registered controller that follows the path (default: track; see --list-controllers)",
+    )
+    replay.add_argument(
+        "--plugin",
+        action="append",
+        default=[],
+        metavar="FILE.py",
+        help="a Python file (or module) that registers controllers with "
+        "segdmp.sim.register_controller; may be repeated",
+    )
+    replay.add_argument(
+        "--list-controllers", action="store_true", help="print the registered controllers and exit"
     )
     replay.add_argument("--json", action="store_true", help="print the outcome as JSON")
     replay.set_defaults(func=run_replay)
 
 
 def run_teach(args: argparse.Namespace) -> int:
+    from segdmp._atomic import check_writable
     from segdmp.cli import CommandError
 
     if args.list_tasks:
@@ -56,21 +126,21 @@ def run_teach(args: argparse.Namespace) -> int:
         raise CommandError("--out FILE.npz is required")
     if args.out.suffix != ".npz":
         raise CommandError(f"{args.out}: the output file must end in .npz")
-    if args.seed < 0:
-        raise CommandError(f"--seed must be >= 0, got {args.seed}")
+    try:
+        check_writable(args.out)
+    except ValueError as err:
+        raise CommandError(f"--out {err}") from err
     from segdmp.sim import TASKS, teach
 
     if args.task not in TASKS:
         raise CommandError(f"unknown task {args.task!r}; choose one of: {', '.join(TASKS)}")
-    import math
-
     offset = tuple(v / 1000.0 for v in args.goal_offset_mm)
     demo = teach(
         args.task,
         seed=args.seed,
         goal_offset_m=offset,
         goal_yaw_rad=math.radians(args.goal_yaw_deg),
-        progress=True,
+        progress=wants_progress(args),
     )
     demo.save(args.out)
     outcome = demo.metadata["outcome"]
@@ -82,27 +152,62 @@ def run_teach(args: argparse.Namespace) -> int:
     return 0 if outcome["success"] else 1
 
 
+def _load_plugin(spec: str) -> None:
+    """Import a file or module that registers controllers."""
+    from segdmp.cli import CommandError
+
+    path = Path(spec)
+    try:
+        if spec.endswith(".py") or path.exists():
+            if not path.is_file():
+                raise CommandError(f"--plugin {spec}: no such file")
+            name = f"segdmp_plugin_{path.stem}"
+            module_spec = importlib.util.spec_from_file_location(name, path)
+            module = importlib.util.module_from_spec(module_spec)
+            sys.modules[name] = module
+            module_spec.loader.exec_module(module)
+        else:
+            importlib.import_module(spec)
+    except CommandError:
+        raise
+    except Exception as err:
+        raise CommandError(f"--plugin {spec}: {type(err).__name__}: {err}") from err
+
+
 def run_replay(args: argparse.Namespace) -> int:
     from segdmp.cli import CommandError
     from segdmp.data import Demonstration, DemonstrationError
 
+    for plugin in args.plugin:
+        _load_plugin(plugin)
+    from segdmp import sim
+
+    if args.list_controllers:
+        for name in sorted(sim.CONTROLLERS):
+            doc = (sim.CONTROLLERS[name].__doc__ or "").strip().splitlines()
+            print(f"{name:<16} {doc[0] if doc else ''}".rstrip())
+        return 0
+    if args.demo is None:
+        raise CommandError("give a demonstration file (or --list-controllers)")
+    if args.controller not in sim.CONTROLLERS:
+        raise CommandError(
+            f"--controller {args.controller!r} is not registered; registered: "
+            f"{', '.join(sorted(sim.CONTROLLERS))} (a --plugin FILE.py can add one)"
+        )
     try:
         demo = Demonstration.load(args.demo)
     except DemonstrationError as err:
         raise CommandError(str(err)) from err
-    from segdmp.sim import TASKS, replay
-
-    task = demo.metadata.get("task")
-    if task not in TASKS:
-        raise CommandError(
-            f"{args.demo}: metadata 'task' is {task!r}, not a task of the cell ({', '.join(TASKS)})"
-        )
+    try:
+        config = sim.CellConfig.from_metadata(demo.metadata)
+    except ValueError as err:
+        raise CommandError(f"{args.demo}: metadata: {err}") from err
     offset = None
     if args.goal_offset_mm is not None:
-        recorded = demo.metadata.get("goal_offset_m", [0.0, 0.0, 0.0])
-        offset = [r + v / 1000.0 for r, v in zip(recorded, args.goal_offset_mm, strict=True)]
+        extra = zip(config.goal_offset_m, args.goal_offset_mm, strict=True)
+        offset = [recorded + v / 1000.0 for recorded, v in extra]
     try:
-        outcome = replay(demo, goal_offset_m=offset)
+        outcome = sim.replay(demo, goal_offset_m=offset, controller=args.controller)
     except ValueError as err:
         raise CommandError(f"{args.demo}: {err}") from err
     summary = outcome.to_dict()

@@ -152,7 +152,7 @@ class ReferenceTrajectory:
 
 
 class TrajectoryTracker:
-    """Follow a :class:`ReferenceTrajectory` stiffly, pressing the gripper at its events.
+    """Follow the path stiffly (position control), pressing the gripper at its events.
 
     ``reset`` puts the arm at rest at the first pose (damped-least-squares IK from the home
     pose) and lets it settle for 0.2 s; then one pose per tick, the last one held for
@@ -290,6 +290,7 @@ def controller_factory(name: str) -> ControllerFactory:
 
 
 def _force_controlled(reference: ReferenceTrajectory) -> ForceControlled:
+    """Track the path with the paper's force P-controller (eqs. 13-14, default gains)."""
     return ForceControlled(TrajectoryTracker(reference), ForceCoupling())
 
 

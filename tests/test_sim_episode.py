@@ -1,0 +1,313 @@
+"""The cell's configuration, its one episode loop, controllers, monitors and the registry."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from segdmp import sim
+from segdmp.data import Demonstration, Phase
+from segdmp.sim import CellConfig, CellConfigError
+
+_REPO = Path(__file__).resolve().parents[1]
+
+
+# -- CellConfig -----------------------------------------------------------------------------------
+_finite = st.floats(-1.0, 1.0, allow_nan=False)
+
+
+@settings(deadline=None, max_examples=80)
+@given(
+    task=st.sampled_from(sim.TASKS),
+    offset=st.tuples(_finite, _finite, _finite).map(lambda v: tuple(0.2 * x for x in v)),
+    yaw=st.floats(-math.pi, math.pi),
+    substeps=st.integers(1, 16),
+    sensor=st.tuples(*[st.floats(0.0, 1.0)] * 4),
+    limit=st.one_of(st.none(), st.floats(1e-3, 1e5)),
+    seed=st.integers(0, 2**63 - 1),
+    execution=st.booleans(),
+    visuals=st.booleans(),
+)
+def test_cell_config_round_trips_through_json(
+    task, offset, yaw, substeps, sensor, limit, seed, execution, visuals
+):
+    config = CellConfig(
+        task,
+        goal_offset_m=offset,
+        goal_yaw_rad=yaw,
+        physics_hz=125 * substeps,
+        sensor=sim.SensorModel(*sensor),
+        grasp=sim.GraspModel(limit),
+        gains=sim.EXECUTION_GAINS if execution else sim.TEACHING_GAINS,
+        seed=seed,
+        visuals=visuals,
+    )
+    stored = json.loads(json.dumps(config.to_dict()))
+    assert CellConfig.from_dict(stored) == config
+    assert CellConfig.from_metadata({"cell": stored, "task": "ignored"}) == config
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"physics_hz": 25_000_000}, r"'physics_hz' = 25000000 Hz: .*125 Hz from 125 to 2000 Hz"),
+        ({"physics_hz": 300}, r"'physics_hz' = 300 Hz"),
+        ({"physics_hz": True}, r"'physics_hz'"),
+        ({"goal_offset_m": [10.0, 0.0, 0.0]}, r"'goal_offset_m' = \[10.0, 0.0, 0.0\] m .*0.2 m"),
+        ({"goal_offset_m": [float("nan"), 0.0, 0.0]}, r"'goal_offset_m'.*not all finite"),
+        ({"goal_offset_m": [0.0, 0.0]}, r"'goal_offset_m'.*expected 3 numbers, got 2"),
+        ({"goal_offset_m": "0 0 0"}, r"'goal_offset_m'.*expected 3 numbers"),
+        ({"goal_yaw_rad": 90.0}, r"'goal_yaw_rad' = 90.0 rad: must be in \[-pi, pi\]"),
+        ({"goal_yaw_rad": float("inf")}, r"'goal_yaw_rad'.*finite"),
+        ({"seed": -1}, r"'seed' = -1"),
+        ({"seed": 1.5}, r"'seed' = 1.5: expected an integer"),
+        ({"task": "juggle"}, r"unknown task 'juggle'"),
+        ({"colour": "red"}, r"unknown key\(s\) 'colour'"),
+        ({"sensor": {"noise_force_N": 1e9}}, r"'sensor'.*noise_force_N = 1000000000.0.*0 to 10 N"),
+        ({"sensor": {"noise": 0.1}}, r"unknown key\(s\) sensor.noise"),
+        ({"grasp": {"force_limit_N": -3}}, r"'grasp'.*force_limit_N = -3"),
+        ({"gains": {"kp_Nm_per_rad": [1.0] * 6}}, r"'gains' lacks kd_Nms_per_rad"),
+        ({"gains": {"kp_Nm_per_rad": [0.0] * 6, "kd_Nms_per_rad": [1.0] * 6}}, r"in \(0, 100000\]"),
+        ({"visuals": "yes"}, r"'visuals' = 'yes': expected a bool"),
+    ],
+)
+def test_cell_config_from_dict_is_strict_and_names_the_key(change, message):
+    data = {**CellConfig("usb").to_dict(), **change}
+    with pytest.raises(CellConfigError, match=message):
+        CellConfig.from_dict(data)
+
+
+def test_cell_config_needs_a_task():
+    with pytest.raises(CellConfigError, match="'task' is missing"):
+        CellConfig.from_dict({"physics_hz": 500})
+    with pytest.raises(CellConfigError, match="neither 'cell' nor 'task'"):
+        CellConfig.from_metadata({"source": "a pose log"})
+
+
+def test_cell_config_from_the_metadata_of_a_shipped_demonstration():
+    path = sorted((_REPO / "datasets" / "insertion-v1" / "test").glob("*.npz"))[0]
+    meta = Demonstration.load(path).metadata
+    assert "cell" not in meta  # recorded before the key existed
+    config = CellConfig.from_metadata(meta)
+    assert config.task == meta["task"]
+    assert list(config.goal_offset_m) == meta["goal_offset_m"]
+    assert config.goal_yaw_rad == meta["goal_yaw_rad"]
+    assert config.physics_hz == meta["physics_hz"]
+    assert config.sensor == sim.SensorModel(**meta["sensor"])
+    assert config.grasp == sim.GraspModel(meta["grasp_force_limit_N"])
+    assert config.seed == meta["seed"]
+    assert config.gains == sim.TEACHING_GAINS
+    executed = CellConfig.from_metadata({"task": "usb", "source": "segdmp.sim.execute"})
+    assert executed.gains == sim.EXECUTION_GAINS
+
+
+def test_old_metadata_out_of_range_is_refused_with_the_key():
+    meta = {"task": "usb", "physics_hz": 25_000_000, "source": "segdmp.sim.teach"}
+    with pytest.raises(CellConfigError, match="'physics_hz' = 25000000 Hz"):
+        CellConfig.from_metadata(meta)
+    with pytest.raises(CellConfigError, match="'sensor'.*bias_force_N"):
+        CellConfig.from_metadata({"task": "usb", "sensor": {"bias_force_N": float("nan")}})
+
+
+# -- teaching and replay through the loop ---------------------------------------------------------
+@pytest.fixture(scope="module")
+def usb_demo() -> Demonstration:
+    return sim.teach("usb", seed=0)
+
+
+def test_every_recording_carries_its_cell(usb_demo):
+    assert CellConfig.from_dict(usb_demo.metadata["cell"]) == CellConfig("usb", seed=0)
+    outcome = sim.execute(usb_demo.slice(0, 50), [], task="usb")
+    recorded = CellConfig.from_metadata(outcome.recording.metadata)
+    assert recorded == CellConfig("usb", gains=sim.EXECUTION_GAINS)
+
+
+def test_ground_truth_labels_are_the_ones_taught_before_the_loop(usb_demo):
+    # the phases and the insertion interval of usb seed 0, as the teaching loop labelled them
+    # before teaching and execution shared one loop
+    assert usb_demo.insertion_intervals.tolist() == [[1590, 1921]]
+    changes = np.flatnonzero(np.diff(usb_demo.phase)) + 1
+    assert [(int(k), Phase(int(usb_demo.phase[k]))) for k in changes] == [
+        (347, Phase.PICKUP),
+        (918, Phase.INSERTION_APPROACH),
+        (1590, Phase.INSERTION),
+        (1921, Phase.RETRACTION),
+    ]
+    assert usb_demo.n_samples == 2449
+
+
+def test_replay_restores_the_sensor_and_grasp_models_of_teaching(monkeypatch):
+    sensor = sim.SensorModel(0.3, 0.02, 0.05, 0.002)
+    grasp = sim.GraspModel(60.0)
+    demo = sim.teach("usb", seed=2, sensor=sensor, grasp=grasp, physics_hz=250)
+    built: list[CellConfig] = []
+    real_cell = sim._execute.Cell
+
+    def spy(config):
+        built.append(config)
+        return real_cell(config)
+
+    monkeypatch.setattr(sim._execute, "Cell", spy)
+    outcome = sim.replay(demo.slice(0, 200))
+    (config,) = built
+    assert (config.sensor, config.grasp, config.physics_hz) == (sensor, grasp, 250)
+    assert config.gains == sim.EXECUTION_GAINS
+    assert CellConfig.from_metadata(outcome.recording.metadata) == config
+
+
+def test_run_episode_needs_one_outcome_monitor():
+    with sim.Cell("usb") as cell, pytest.raises(ValueError, match="exactly one OutcomeMonitor"):
+        sim.run_episode(cell, sim.HumanTeacher(sim.DemonstratorStyle(), np.random.default_rng()))
+
+
+def test_protective_stop_ends_the_episode_on_a_collision():
+    # straight down through the fixture: the robot hits it and the cell stops
+    with sim.Cell("usb") as cell:
+        fixture = cell.fixture_position_m
+    t = np.arange(500) / 125
+    start = fixture + [0.0, 0.0, 0.10]
+    pos = start + np.outer(np.minimum(t / 2.0, 1.0), [0.0, 0.0, -0.2])
+    quat = np.tile([0.0, 1.0, 0.0, 0.0], (500, 1))
+    outcome = sim.execute((t, pos, quat), [], task="usb")
+    assert outcome.failure == "collision"
+    assert outcome.recording.n_samples < 500
+
+
+# -- controllers ----------------------------------------------------------------------------------
+HALF_SPEED = '''
+"""A controller in one file: replay the recorded path at half its speed."""
+
+from segdmp import sim
+
+
+class HalfSpeed:
+    """Follow the recorded path at half speed (every pose for two ticks)."""
+
+    def __init__(self, reference):
+        self.reference = reference
+        self.k = 0
+        self.n = 2 * len(reference.t_s) + 62  # then hold the last pose for 0.5 s
+
+    def reset(self, cell):
+        return sim.TrajectoryTracker(self.reference).reset(cell)  # rest at the first pose
+
+    def done(self):
+        return self.k >= self.n
+
+    def act(self, observation):
+        ref = self.reference
+        i = min(self.k // 2, len(ref.t_s) - 1)
+        t_s = ref.t_s[0] + self.k / 2 / 125.0  # how far along the recorded clock we are
+        pressed = [close for time_s, close in ref.gripper_events if time_s <= t_s + 1e-9]
+        self.k += 1
+        return sim.Command(
+            ref.position_m[i], ref.rotation[i], gripper_closed=pressed[-1] if pressed else None
+        )
+
+
+sim.register_controller("half-speed", HalfSpeed, replace=True)
+'''
+
+
+def test_a_controller_in_one_file_runs_through_segdmp_replay(usb_demo, tmp_path):
+    plugin = tmp_path / "half_speed.py"
+    plugin.write_text(HALF_SPEED, encoding="utf-8")
+    demo_path = usb_demo.save(tmp_path / "demo.npz")
+    command = [sys.executable, "-m", "segdmp", "replay", str(demo_path), "--plugin", str(plugin)]
+    listed = subprocess.run([*command, "--list-controllers"], capture_output=True, text=True)
+    assert listed.returncode == 0, listed.stderr
+    names = [line.split()[0] for line in listed.stdout.splitlines()]
+    assert {"track", "force-control", "half-speed"} <= set(names)
+    runs = {}
+    for name in ("track", "half-speed"):
+        result = subprocess.run(
+            [*command, "--controller", name, "--json"], capture_output=True, text=True
+        )
+        assert result.returncode in (0, 1), result.stderr
+        runs[name] = json.loads(result.stdout)
+    assert runs["track"]["success"] and runs["half-speed"]["success"], runs
+    # the recorded clock at half speed: twice the demonstration, plus the 0.5 s hold
+    seconds = usb_demo.duration_s
+    assert runs["half-speed"]["duration_s"] == pytest.approx(2 * seconds + 0.5, abs=0.02)
+    assert runs["track"]["duration_s"] == pytest.approx(seconds + 0.5, abs=0.02)
+
+
+def test_replay_refuses_an_unknown_controller_and_a_broken_plugin(usb_demo, tmp_path, capsys):
+    from segdmp.cli import main
+
+    demo_path = usb_demo.save(tmp_path / "demo.npz")
+    assert main(["replay", str(demo_path), "--controller", "nope"]) == 2
+    assert "'nope' is not registered; registered: " in capsys.readouterr().err
+    broken = tmp_path / "broken.py"
+    broken.write_text("raise RuntimeError('half-written')\n", encoding="utf-8")
+    assert main(["replay", str(demo_path), "--plugin", str(broken)]) == 2
+    assert "--plugin" in capsys.readouterr().err
+
+
+def test_register_controller_checks_its_input():
+    with pytest.raises(ValueError, match="already registered"):
+        sim.register_controller("track", sim.TrajectoryTracker)
+    with pytest.raises(ValueError, match="lower-case letters"):
+        sim.register_controller("Bad Name", sim.TrajectoryTracker)
+    with pytest.raises(ValueError, match="must be callable"):
+        sim.register_controller("not-callable", 3)
+    with pytest.raises(ValueError, match="unknown controller 'nope'"):
+        sim.controller_factory("nope")
+
+
+def test_the_trackers_satisfy_the_protocol(usb_demo):
+    reference = sim.ReferenceTrajectory.of(usb_demo, sim.gripper_events_of(usb_demo))
+    for name, factory in sim.CONTROLLERS.items():
+        assert isinstance(factory(reference), sim.Controller), name
+    assert isinstance(sim.HumanTeacher(sim.DemonstratorStyle(), None), sim.Controller)
+    assert isinstance(sim.OutcomeMonitor(), sim.Monitor)
+    assert isinstance(sim.GroundTruthLabels(), sim.Monitor)
+
+
+# -- command line: bad input at parse time --------------------------------------------------------
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--goal-offset-mm", "nan", "0", "0"], "'nan' is not a finite number"),
+        (["--goal-offset-mm", "1e9", "0", "0"], "1e9 mm moves the goal more than 200 mm"),
+        (["--goal-yaw-deg", "1e6"], "1e6 degrees: must be within +-180 degrees"),
+        (["--seed", "-3"], "-3 must be in"),
+    ],
+)
+def test_teach_refuses_bad_numbers_at_parse_time(argv, message, capsys):
+    from segdmp.cli import main
+
+    with pytest.raises(SystemExit) as exit_info:
+        main(["teach", "--task", "usb", "--out", "x.npz", *argv])
+    assert exit_info.value.code == 2
+    assert message in capsys.readouterr().err
+
+
+def test_teach_refuses_an_unwritable_out_before_teaching(monkeypatch, capsys):
+    from segdmp.cli import main
+
+    def never(*args, **kwargs):
+        raise AssertionError("taught before checking --out")
+
+    monkeypatch.setattr(sim, "teach", never)
+    assert main(["teach", "--task", "usb", "--out", "/proc/x.npz"]) == 2
+    assert "--out /proc/x.npz: cannot write here" in capsys.readouterr().err
+
+
+def test_replay_of_metadata_out_of_range_is_a_clear_error(usb_demo, tmp_path, capsys):
+    from segdmp.cli import main
+
+    meta = {k: v for k, v in usb_demo.metadata.items() if k != "cell"}
+    fast = usb_demo.replace(metadata={**meta, "physics_hz": 25_000_000})
+    path = fast.save(tmp_path / "fast.npz")
+    assert main(["replay", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}: metadata: cell config: 'physics_hz' = 25000000 Hz" in err

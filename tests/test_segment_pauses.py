@@ -118,7 +118,7 @@ def test_points_of_interest_need_low_speed():
 def test_gripper_events_and_segments():
     demo = _pick_place(with_gripper=True)
     events = gripper_events(demo)
-    assert [e.kind for e in events] == ["grasp", "release"]
+    assert [e.kind for e in events] == ["close", "open"]
     segments = segment_at_gripper_events(demo)
     assert [(s.start, s.stop) for s in segments] == [
         (0, events[0].index),

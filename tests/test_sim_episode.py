@@ -206,7 +206,7 @@ class HalfSpeed:
         ref = self.reference
         i = min(self.k // 2, len(ref.t_s) - 1)
         t_s = ref.t_s[0] + self.k / 2 / 125.0  # how far along the recorded clock we are
-        pressed = [close for time_s, close in ref.gripper_events if time_s <= t_s + 1e-9]
+        pressed = [event.closes for event in ref.gripper_events if event.t_s <= t_s + 1e-9]
         self.k += 1
         return sim.Command(
             ref.position_m[i], ref.rotation[i], gripper_closed=pressed[-1] if pressed else None

@@ -25,7 +25,7 @@ import numpy as np
 from segdmp import quaternion as quat
 from segdmp.data import Demonstration
 from segdmp.dmp import CartesianDMP, PoseTrajectory, join
-from segdmp.segment import PHASE_NAMES, TaskSegmentation, gripper_events
+from segdmp.segment import PHASE_NAMES, GripperEvent, TaskSegmentation, gripper_events
 
 __all__ = [
     "TaskPrimitive",
@@ -61,8 +61,8 @@ class TaskPrimitive:
         The paper's five phases, in order (both methods keep them for timing and metrics).
     phase_durations_s : (5,) array
         Demonstrated duration of each phase.
-    gripper_events : tuple of (float, str)
-        Button presses ``(time_s, "close" | "open")`` on the demonstration's clock (from 0).
+    gripper_events : tuple of GripperEvent
+        Button presses on the demonstration's clock (from 0).
     demonstration_insertion_m : (M, 3) array
         The demonstrated TCP path of the insertion phase (for the path-error metric).
     """
@@ -71,7 +71,7 @@ class TaskPrimitive:
     method: str
     phase_names: tuple[str, ...]
     phase_durations_s: np.ndarray
-    gripper_events: tuple[tuple[float, str], ...]
+    gripper_events: tuple[GripperEvent, ...]
     demonstration_insertion_m: np.ndarray
 
     def taus(self, speed_factors: Mapping[str, float] | None = None) -> np.ndarray:
@@ -95,7 +95,7 @@ class TaskPrimitive:
             name: (float(edges[j]), float(edges[j + 1])) for j, name in enumerate(self.phase_names)
         }
 
-    def event_times(self, speed_factors=None) -> list[tuple[float, str]]:
+    def event_times(self, speed_factors=None) -> list[GripperEvent]:
         """The gripper events mapped onto the execution clock of the scaled phases.
 
         An event at demonstration time ``t`` in phase ``j`` (starting at ``S_j``) happens at
@@ -107,7 +107,8 @@ class TaskPrimitive:
         mapped = []
         for time_s, kind in self.gripper_events:
             j = int(np.clip(np.searchsorted(starts, time_s, side="right") - 1, 0, len(taus) - 1))
-            mapped.append((float(scaled_starts[j] + taus[j] * (time_s - starts[j])), kind))
+            mapped_s = float(scaled_starts[j] + taus[j] * (time_s - starts[j]))
+            mapped.append(GripperEvent(mapped_s, kind))
         return mapped
 
     def rollout(self, speed_factors=None) -> PoseTrajectory:
@@ -161,9 +162,7 @@ def _common(demo: Demonstration, segmentation: TaskSegmentation):
     bounds = [segmentation.phases[name] for name in PHASE_NAMES]
     edges = [demo.t_s[start] for start, _ in bounds] + [demo.t_s[-1]]
     durations = np.diff(np.asarray(edges, dtype=float))
-    events = tuple(
-        (float(e.t_s - t0), "close" if e.command == 1 else "open") for e in gripper_events(demo)
-    )
+    events = tuple(GripperEvent(float(e.t_s - t0), e.kind) for e in gripper_events(demo))
     start, stop = segmentation.phases["insertion"]
     path = np.array(demo.position_m[start : stop + 1])
     return durations, events, path

@@ -64,7 +64,7 @@ def contact_onset(
         raise ValueError(f"min_duration_s must be >= 0 seconds, got {min_duration_s}")
     if demo.force_N is None:
         raise DemonstrationError(f"{demo.source}: contact_onset needs the force_N channel")
-    grasps = [event.index for event in gripper_events(demo) if event.command == 1]
+    grasps = [event.index for event in gripper_events(demo) if event.closes]
     if demo.gripper_command[0] == 1:
         grasps.insert(0, 0)
     if not grasps:

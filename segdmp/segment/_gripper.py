@@ -14,33 +14,66 @@ import numpy as np
 from segdmp.data import Demonstration, DemonstrationError
 from segdmp.segment._pauses import Segment
 
-__all__ = ["GripperEvent", "gripper_events", "segment_at_gripper_events"]
+__all__ = ["GRIPPER_ACTIONS", "GripperEvent", "gripper_events", "segment_at_gripper_events"]
+
+
+GRIPPER_ACTIONS = ("close", "open")
 
 
 @dataclasses.dataclass(frozen=True)
 class GripperEvent:
-    """The command changed at sample ``index`` (the first sample with the new command).
+    """A press of the gripper button: the one representation of gripper events in the kit.
+
+    Recordings (:func:`gripper_events`), task primitives, :func:`segdmp.sim.execute` and
+    :func:`segdmp.sim.replay` all use it. It unpacks as the pair ``t_s, kind``, the form
+    ``execute`` also accepts.
 
     Attributes
     ----------
-    index : int
     t_s : float
-    command : int
-        The new command: 1 close (grasp), 0 open (release).
+        When, s (on the recording's or the trajectory's clock).
+    kind : {"close", "open"}
+        The button pressed.
+    index : int or None
+        For an event found in a recording, the first sample with the new command.
     """
 
-    index: int
     t_s: float
-    command: int
+    kind: str
+    index: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in GRIPPER_ACTIONS:
+            raise ValueError(f"gripper event action must be 'close' or 'open', got {self.kind!r}")
+        if isinstance(self.t_s, bool) or not np.isfinite(self.t_s):
+            raise ValueError(f"gripper event time {self.t_s!r} is not finite")
 
     @property
-    def kind(self) -> str:
-        """``"grasp"`` or ``"release"``."""
-        return "grasp" if self.command == 1 else "release"
+    def closes(self) -> bool:
+        """True for a close, False for an open."""
+        return self.kind == "close"
+
+    def __iter__(self):
+        return iter((self.t_s, self.kind))
+
+    @classmethod
+    def of(cls, item) -> GripperEvent:
+        """An event from a GripperEvent or a ``(t_s, "close" | "open")`` pair."""
+        if isinstance(item, cls):
+            return item
+        try:
+            t_s, kind = item
+        except (TypeError, ValueError) as err:
+            raise ValueError(f"gripper event {item!r} must be (time_s, 'close'|'open')") from err
+        try:
+            t_s = float(t_s)
+        except (TypeError, ValueError) as err:
+            raise ValueError(f"gripper event time {t_s!r} is not a number") from err
+        return cls(t_s, kind)
 
 
 def gripper_events(demo: Demonstration) -> list[GripperEvent]:
-    """Every change of ``gripper_command``, in time order."""
+    """Every change of ``gripper_command``, in time order (with its sample ``index``)."""
     if demo.gripper_command is None:
         raise DemonstrationError(
             f"{demo.source}: no gripper_command channel; use segment_at_pauses or "
@@ -48,7 +81,7 @@ def gripper_events(demo: Demonstration) -> list[GripperEvent]:
         )
     cmd = demo.gripper_command
     index = np.flatnonzero(cmd[1:] != cmd[:-1]) + 1
-    return [GripperEvent(int(k), float(demo.t_s[k]), int(cmd[k])) for k in index]
+    return [GripperEvent(float(demo.t_s[k]), "close" if cmd[k] else "open", int(k)) for k in index]
 
 
 def segment_at_gripper_events(demo: Demonstration) -> list[Segment]:

@@ -169,13 +169,13 @@ def segment_task(
     """
     where = demo.source
     n = demo.n_samples
-    grasps = [e for e in gripper_events(demo) if e.command == 1]
+    grasps = [e for e in gripper_events(demo) if e.closes]
     if not grasps:
         raise SegmentationError(
             f"{where}: no gripper close in gripper_command, so the pickup cannot be found"
         )
     grasp = grasps[0].index
-    releases = [e.index for e in gripper_events(demo) if e.command == 0 and e.index > grasp]
+    releases = [e.index for e in gripper_events(demo) if not e.closes and e.index > grasp]
     release = releases[0] if releases else None
 
     intervals = np.asarray(detector(demo), dtype=np.int64).reshape(-1, 2)

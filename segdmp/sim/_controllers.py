@@ -17,6 +17,7 @@ import numpy as np
 
 from segdmp.data import Demonstration
 from segdmp.dmp import ForceCoupling
+from segdmp.segment import GripperEvent
 from segdmp.sim import _quat, _robot
 from segdmp.sim._cell import Cell
 from segdmp.sim._episode import Command, Controller, Observation
@@ -102,22 +103,12 @@ def _resample(t, pos, quat) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return grid, pos_g, quat_g
 
 
-def _validate_events(events) -> tuple[tuple[float, bool], ...]:
-    parsed = []
-    for item in events:
-        try:
-            time_s, action = item
-        except (TypeError, ValueError) as err:
-            raise ValueError(f"gripper event {item!r} must be (time_s, 'close'|'open')") from err
-        if action not in ("close", "open"):
-            raise ValueError(f"gripper event action must be 'close' or 'open', got {action!r}")
-        if not np.isfinite(time_s):
-            raise ValueError(f"gripper event time {time_s!r} is not finite")
-        parsed.append((float(time_s), action == "close"))
-    times = [e[0] for e in parsed]
+def _validate_events(events) -> tuple[GripperEvent, ...]:
+    parsed = tuple(GripperEvent.of(item) for item in events)
+    times = [e.t_s for e in parsed]
     if times != sorted(times):
         raise ValueError(f"gripper events must be sorted by time, got {times}")
-    return tuple(parsed)
+    return parsed
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -126,15 +117,15 @@ class ReferenceTrajectory:
 
     Build it with :meth:`of`. Attributes: ``t_s`` (N,), ``position_m`` (N, 3),
     ``quaternion_wxyz`` (N, 4) and ``rotation`` (N, 3, 3), base frame; ``gripper_events``,
-    ``(time_s, close)`` pairs on the trajectory's clock; ``settle_s``, how long the last pose
-    is held before the outcome is judged.
+    :class:`segdmp.segment.GripperEvent` on the trajectory's clock; ``settle_s``, how long the
+    last pose is held before the outcome is judged.
     """
 
     t_s: np.ndarray
     position_m: np.ndarray
     quaternion_wxyz: np.ndarray
     rotation: np.ndarray
-    gripper_events: tuple[tuple[float, bool], ...]
+    gripper_events: tuple[GripperEvent, ...]
     settle_s: float = SETTLE_S
 
     @classmethod
@@ -192,8 +183,8 @@ class TrajectoryTracker:
             t_k = self._tick_time_s()
             events = self.reference.gripper_events
             self._press = None
-            while self._event < len(events) and events[self._event][0] <= t_k + 1e-9:
-                self._press = events[self._event][1]
+            while self._event < len(events) and events[self._event].t_s <= t_k + 1e-9:
+                self._press = events[self._event].closes
                 self._event += 1
             self._press_tick = self._k
         return self._press

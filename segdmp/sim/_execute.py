@@ -6,10 +6,9 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Sequence
 
-import numpy as np
-
 from segdmp.data import Demonstration
 from segdmp.dmp import ForceCoupling
+from segdmp.segment import GripperEvent, gripper_events
 from segdmp.sim._cell import Cell
 from segdmp.sim._config import EXECUTION_GAINS, CellConfig
 from segdmp.sim._controllers import (
@@ -34,7 +33,7 @@ _EXTRA_TIME_S = 60.0
 
 def execute(
     trajectory,
-    gripper_events: Sequence[tuple[float, str]] = (),
+    gripper_events: Sequence[GripperEvent | tuple[float, str]] = (),
     task: str | None = None,
     goal_offset_m=(0.0, 0.0, 0.0),
     goal_yaw_rad: float = 0.0,
@@ -54,7 +53,7 @@ def execute(
     trajectory : (t_s, positions_m, quaternions_wxyz), Demonstration or rollout object
         TCP poses in the base frame; resampled to 125 Hz when needed. The robot starts at rest
         at the first pose.
-    gripper_events : sequence of (time_s, "close" | "open")
+    gripper_events : sequence of GripperEvent or (time_s, "close" | "open") pairs
         On the trajectory's clock.
     task : str
         One of :data:`segdmp.sim.TASKS`; places the part and the goal fixture.
@@ -138,14 +137,10 @@ def execute(
         cell.close()
 
 
-def gripper_events_of(demo: Demonstration) -> list[tuple[float, str]]:
-    """The button presses of a demonstration: (time_s, "close"|"open") at each change of
-    ``gripper_command``."""
-    if demo.gripper_command is None:
-        return []
-    command = demo.gripper_command.astype(np.int64)
-    changes = np.flatnonzero(np.diff(command)) + 1
-    return [(float(demo.t_s[k]), "close" if command[k] else "open") for k in changes]
+def gripper_events_of(demo: Demonstration) -> list[GripperEvent]:
+    """The button presses of a demonstration (:func:`segdmp.segment.gripper_events`), none
+    when it has no ``gripper_command``."""
+    return [] if demo.gripper_command is None else gripper_events(demo)
 
 
 def replay(

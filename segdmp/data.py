@@ -45,6 +45,7 @@ from typing import Any
 import numpy as np
 
 from segdmp._atomic import atomic_write_bytes
+from segdmp._units import check_position_metres
 
 __all__ = ["Demonstration", "Phase", "DemonstrationError", "SCHEMA_VERSION", "SAMPLE_RATE_HZ"]
 
@@ -160,11 +161,7 @@ class Demonstration:
         pos = _as_array(self.position_m, "position_m", where, np.float64)
         _check_shape(pos, (n, 3), "position_m", where)
         _check_finite(pos, "position_m", where)
-        if np.max(np.abs(pos)) > 100.0:
-            raise DemonstrationError(
-                f"{where}: field 'position_m' has values up to {np.max(np.abs(pos)):.1f}; "
-                "positions must be in metres (were millimetres given?)"
-            )
+        check_position_metres(pos, f"{where}: field 'position_m'", DemonstrationError)
         object.__setattr__(self, "position_m", _freeze(pos))
 
         quat = _as_array(self.quaternion_wxyz, "quaternion_wxyz", where, np.float64)

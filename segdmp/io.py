@@ -38,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
+from segdmp._units import check_position_metres
 from segdmp.data import Demonstration, DemonstrationError
 
 __all__ = ["read_pose_log", "write_pose_log", "PoseLogWarning", "POSE_LOG_COLUMNS"]
@@ -45,8 +46,6 @@ __all__ = ["read_pose_log", "write_pose_log", "PoseLogWarning", "POSE_LOG_COLUMN
 POSE_LOG_COLUMNS = ("timestamp", "x", "y", "z", "qx", "qy", "qz", "qw")
 """The columns every pose log must have."""
 
-# A UR5 reaches 0.85 m; no arm in the course reaches 10 m, but millimetre logs easily exceed it.
-_MAX_POSITION_M = 10.0
 _OPTIONAL_COLUMNS = ("roll", "pitch", "yaw", "logging_active", "gripper_command")
 
 
@@ -144,14 +143,10 @@ def read_pose_log(
         )
 
     position_m = np.column_stack([_numeric_column(table, c, lines, where) for c in "xyz"])
-    worst = float(np.max(np.abs(position_m)))
-    if worst > _MAX_POSITION_M:
-        k = int(np.argmax(np.max(np.abs(position_m), axis=1)))
-        raise DemonstrationError(
-            f"{where}: columns 'x', 'y', 'z', line {lines[k]}: position {worst:.1f} is beyond any "
-            f"arm's reach in metres (> {_MAX_POSITION_M:g} m); was the log written in "
-            "millimetres? Divide by 1000."
-        )
+    k = int(np.argmax(np.max(np.abs(position_m), axis=1)))
+    check_position_metres(
+        position_m, f"{where}: columns 'x', 'y', 'z', line {lines[k]}", DemonstrationError
+    )
 
     quat_xyzw = np.column_stack(
         [_numeric_column(table, c, lines, where) for c in POSE_LOG_COLUMNS[4:]]

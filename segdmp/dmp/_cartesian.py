@@ -7,6 +7,7 @@ import dataclasses
 import numpy as np
 
 from segdmp import quaternion as quat
+from segdmp._units import check_position_metres
 from segdmp.dmp import _system
 from segdmp.dmp import _validate as check
 from segdmp.dmp._base import SegmentedPrimitive, make_settings
@@ -72,11 +73,7 @@ class CartesianDMP(SegmentedPrimitive):
         """
         t = check.times(t_s, "t_s")
         p = check.samples(positions_m, t.size, "positions_m", columns=3)
-        if np.max(np.abs(p)) > 100.0:
-            raise check.DMPInputError(
-                f"positions_m: values up to {np.max(np.abs(p)):.1f}; positions must be in metres"
-                " (were millimetres given?)"
-            )
+        check_position_metres(p, "positions_m", check.DMPInputError)
         q = check.quaternion_samples(quaternions_wxyz, t.size, "quaternions_wxyz")
         values = np.hstack([p, chart_log(q, q[0])])
         settings = make_settings(settings, n_kernels)

@@ -15,6 +15,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from segdmp._units import check_position_metres
 from segdmp.data import Demonstration
 from segdmp.dmp import ForceCoupling
 from segdmp.segment import GripperEvent
@@ -74,10 +75,7 @@ def _as_pose_trajectory(trajectory) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     if np.any(np.diff(t) <= 0):
         k = int(np.flatnonzero(np.diff(t) <= 0)[0])
         raise ValueError(f"trajectory t_s is not strictly increasing at samples {k}, {k + 1}")
-    if np.max(np.abs(pos)) > 2.0:
-        raise ValueError(
-            f"trajectory positions_m reach {np.max(np.abs(pos)):.1f}: metres expected (mm given?)"
-        )
+    check_position_metres(pos, "trajectory positions_m")
     norms = np.linalg.norm(quat, axis=1)
     if np.any(np.abs(norms - 1.0) > 1e-3):
         k = int(np.argmax(np.abs(norms - 1.0)))

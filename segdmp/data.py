@@ -47,7 +47,14 @@ import numpy as np
 from segdmp._atomic import atomic_write_bytes
 from segdmp._units import check_position_metres
 
-__all__ = ["Demonstration", "Phase", "DemonstrationError", "SCHEMA_VERSION", "SAMPLE_RATE_HZ"]
+__all__ = [
+    "Demonstration",
+    "Phase",
+    "PHASE_COLOURS",
+    "DemonstrationError",
+    "SCHEMA_VERSION",
+    "SAMPLE_RATE_HZ",
+]
 
 SCHEMA_VERSION = 1
 SAMPLE_RATE_HZ = 125.0
@@ -71,6 +78,16 @@ class Phase(enum.IntEnum):
     INSERTION = 4
     RETRACTION = 5
 
+
+PHASE_COLOURS: dict[Phase, tuple[float, float, float]] = {
+    Phase.OTHER: (0.5, 0.5, 0.5),
+    Phase.INITIAL_APPROACH: (0.12, 0.47, 0.71),
+    Phase.PICKUP: (1.0, 0.5, 0.05),
+    Phase.INSERTION_APPROACH: (0.17, 0.63, 0.17),
+    Phase.INSERTION: (0.84, 0.15, 0.16),
+    Phase.RETRACTION: (0.58, 0.4, 0.74),
+}
+"""The colour (RGB, 0-1) of each phase wherever phases are drawn: pages, plots (tab10)."""
 
 _VECTOR_FIELDS: dict[str, tuple[int | None, type]] = {
     # name: (columns or None for 1-D, dtype)

@@ -7,6 +7,7 @@ draws the nine signals the paper's CNN reads, with phases shaded and gripper eve
 The forward kinematics here is for drawing only (the simulator has its own).
 """
 
+from segdmp.data import PHASE_COLOURS
 from segdmp.viz._assets import (
     build_reduced_meshes,
     load_reduced_mesh,
@@ -24,7 +25,6 @@ from segdmp.viz._mesh import (
 )
 from segdmp.viz._page import (
     MAX_PAGE_BYTES,
-    PHASE_COLOURS,
     SceneObject,
     scene_page_html,
     show_page,

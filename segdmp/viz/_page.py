@@ -20,7 +20,7 @@ import numpy as np
 
 from segdmp._atomic import atomic_write_text
 from segdmp._paths import assets_dir
-from segdmp.data import Demonstration, DemonstrationError, Phase
+from segdmp.data import PHASE_COLOURS, Demonstration, DemonstrationError, Phase
 from segdmp.viz._assets import load_reduced_mesh, ur5_urdf_path
 from segdmp.viz._mesh import MeshError, MeshPart, decimate_to_triangle_count, read_mesh_file
 from segdmp.viz._urdf import UrdfModel, UrdfVisual, joint_motion, read_urdf
@@ -30,22 +30,11 @@ __all__ = [
     "write_scene_page",
     "scene_page_html",
     "show_page",
-    "PHASE_COLOURS",
     "MAX_PAGE_BYTES",
 ]
 
 MAX_PAGE_BYTES = 1_500_000
 """Upper bound on a page's size (the issue's 1.5 MB)."""
-
-PHASE_COLOURS: dict[Phase, tuple[float, float, float]] = {
-    Phase.OTHER: (0.5, 0.5, 0.5),
-    Phase.INITIAL_APPROACH: (0.12, 0.47, 0.71),
-    Phase.PICKUP: (1.0, 0.5, 0.05),
-    Phase.INSERTION_APPROACH: (0.17, 0.63, 0.17),
-    Phase.INSERTION: (0.84, 0.15, 0.16),
-    Phase.RETRACTION: (0.58, 0.4, 0.74),
-}
-"""Colour of each task phase in pages and in :func:`segdmp.viz.plot_path_3d` (tab10)."""
 
 _PATH_COLOUR = (0.84, 0.15, 0.16)
 _WORKPIECE_COLOUR = (0.78, 0.6, 0.38)

@@ -28,7 +28,7 @@ def plot_path_3d(
         TCP positions, metres.
     phase : (N,) int array, optional
         :class:`segdmp.data.Phase` codes; when given, each phase is drawn in its colour
-        (:data:`segdmp.viz.PHASE_COLOURS`) and named in the legend.
+        (:data:`segdmp.data.PHASE_COLOURS`) and named in the legend.
     label : str, optional
         Legend label of a single-colour path.
     color : colour, optional
@@ -40,8 +40,7 @@ def plot_path_3d(
     -------
     list of the artists added.
     """
-    from segdmp.data import Phase
-    from segdmp.viz._page import PHASE_COLOURS
+    from segdmp.data import PHASE_COLOURS, Phase
 
     p = np.asarray(positions_m, dtype=np.float64)
     if p.ndim != 2 or p.shape[1] != 3 or p.shape[0] < 2:

@@ -37,7 +37,7 @@ def plot_signals(
     time_range_s : (start, stop), optional
         Show only this window, seconds from the first sample.
     shade_phases : bool
-        Shade each run of ground-truth ``phase`` in its :data:`segdmp.viz.PHASE_COLOURS`
+        Shade each run of ground-truth ``phase`` in its :data:`segdmp.data.PHASE_COLOURS`
         colour (when the demonstration has a phase channel).
     mark_gripper : bool
         Draw a vertical line at each change of ``gripper_command`` (solid: close, dashed: open).
@@ -50,7 +50,7 @@ def plot_signals(
     """
     import matplotlib.pyplot as plt
 
-    from segdmp.viz._page import PHASE_COLOURS
+    from segdmp.data import PHASE_COLOURS
 
     missing = [
         name

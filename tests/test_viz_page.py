@@ -18,17 +18,19 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from segdmp.cli import main as cli_main
-from segdmp.data import Demonstration
+from segdmp.data import Demonstration, DemonstrationError
 from segdmp.doctor import find_chromium
+from segdmp.quaternion import from_matrix
 from segdmp.viz import (
     MAX_PAGE_BYTES,
     SceneObject,
+    UrdfError,
     read_urdf,
     show_page,
     ur5_urdf_path,
     write_scene_page,
 )
-from segdmp.viz._page import _key_indices, _matrix_to_quat
+from segdmp.viz._page import _key_indices
 
 RATE_HZ = 125.0
 TCP_OFFSET_M = 0.1625  # segdmp.sim's TCP below the flange
@@ -51,7 +53,7 @@ def synthetic_demo(duration_s: float = 8.0, jitter_rad: float = 0.0, seed: int =
     return Demonstration(
         t_s=t,
         position_m=tcp[:, :3, 3],
-        quaternion_wxyz=_matrix_to_quat(tcp[:, :3, :3]),
+        quaternion_wxyz=from_matrix(tcp[:, :3, :3]),
         joint_positions_rad=q,
         gripper_command=command,
         gripper_width_m=width,
@@ -183,9 +185,13 @@ def test_graspable_peg_is_carried_only_while_the_gripper_holds_it(demo, tmp_path
     )
 
 
-def test_scene_from_metadata_and_pose_only_demos(demo, tmp_path):
-    urdf = _box_urdf(tmp_path / "block.urdf", (0.05, 0.05, 0.05))
-    with_scene = demo.replace(metadata={"scene": [{"urdf": str(urdf), "position_m": [0.3, 0, 0]}]})
+def test_scene_from_metadata_and_pose_only_demos(demo, tmp_path, monkeypatch):
+    # metadata names URDFs inside the kit's assets/ folder: here a stand-in folder
+    monkeypatch.setattr("segdmp.viz._page.assets_dir", lambda: tmp_path)
+    _box_urdf(tmp_path / "block.urdf", (0.05, 0.05, 0.05))
+    with_scene = demo.replace(
+        metadata={"scene": [{"urdf": "block.urdf", "position_m": [0.3, 0, 0]}]}
+    )
     commands = decode_page(write_scene_page(with_scene, tmp_path / "a.html").read_text())
     assert any(c["type"] == "set_object" and "object_0" in c["path"] for c in commands)
     pose_only = Demonstration(
@@ -198,6 +204,31 @@ def test_scene_from_metadata_and_pose_only_demos(demo, tmp_path):
     keys = tracks[tcp_path]["position"]
     samples = np.rint(keys[:, 0] / 25.0 * RATE_HZ).astype(int)
     np.testing.assert_allclose(keys[:, 1:], demo.position_m[samples], atol=1e-6)
+
+
+@pytest.mark.parametrize("urdf", ["/etc/passwd", "../../../etc/passwd", "workpieces/../../x.urdf"])
+def test_metadata_scene_outside_the_assets_is_refused(demo, tmp_path, urdf, capsys):
+    evil = demo.replace(metadata={"scene": [{"urdf": urdf}]})
+    with pytest.raises(DemonstrationError, match=r"metadata 'scene' urdf: .* is outside"):
+        write_scene_page(evil, tmp_path / "evil.html")
+    path = evil.save(tmp_path / "evil.npz")
+    assert cli_main(["render", str(path), "--out", str(tmp_path / "evil.html")]) == 2
+    assert "is outside" in capsys.readouterr().err
+    assert not (tmp_path / "evil.html").exists()
+
+
+def test_a_metadata_urdf_may_not_embed_meshes_from_outside(demo, tmp_path, monkeypatch):
+    monkeypatch.setattr("segdmp.viz._page.assets_dir", lambda: tmp_path / "assets")
+    (tmp_path / "assets").mkdir()
+    secret = tmp_path / "secret.obj"
+    secret.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    (tmp_path / "assets" / "sneaky.urdf").write_text(
+        f'<robot name="s"><link name="a"><visual><geometry><mesh filename="{secret}"/>'
+        "</geometry></visual></link></robot>"
+    )
+    sneaky = demo.replace(metadata={"scene": [{"urdf": "sneaky.urdf"}]})
+    with pytest.raises(UrdfError, match="mesh: .*secret.obj.* is outside"):
+        write_scene_page(sneaky, tmp_path / "sneaky.html")
 
 
 def test_mismatched_tcp_is_reported(demo, tmp_path):

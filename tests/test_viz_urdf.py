@@ -1,4 +1,4 @@
-"""The URDF reader and its forward kinematics (segdmp.viz._urdf), checked against pybullet."""
+"""The URDF reader and its forward kinematics (segdmp.urdf), checked against pybullet."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from segdmp.urdf import rpy_to_matrix
 from segdmp.viz import UrdfError, read_urdf, ur5_urdf_path
-from segdmp.viz._urdf import rpy_to_matrix
 
 UR5_JOINTS = (
     "shoulder_pan_joint",

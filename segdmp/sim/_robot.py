@@ -13,7 +13,8 @@ found through its installed metadata, never a fixed path. Two corrections are ap
 - The massless frames (``ee_link``, ``tool0``, ``base``) get 1 g, because pybullet would give a
   link without mass 1 kg or treat it as static.
 
-Below the flange (``tool0``) the tool chain is added (all values from the Robotiq data sheets):
+Below the flange (``tool0``) the tool chain is added (:mod:`segdmp._tool`, the Robotiq data
+sheets):
 
 ================ ============================================== =========
 link             geometry                                        mass, kg
@@ -34,16 +35,26 @@ from __future__ import annotations
 import functools
 import hashlib
 import importlib.metadata
-import math
 import tempfile
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from segdmp._atomic import atomic_write_text
+from segdmp._tool import (
+    FINGER_MASS_KG,
+    FT300_DIAMETER_M,
+    FT300_MASS_KG,
+    FT300_THICKNESS_M,
+    GRIPPER_BODY_MASS_KG,
+    GRIPPER_BODY_SIZE_M,
+    GRIPPER_STROKE_M,
+    PAD_SIZE_M,
+    TCP_IN_GRIPPER_M,
+)
 from segdmp.sim import _quat
+from segdmp.urdf import KinematicChain, parse_urdf
 
 CONTROL_HZ = 125.0
 """The arm's control rate: the UR5's RTDE rate, which the paper records at."""
@@ -61,17 +72,7 @@ FT_JOINT = "ft_sensor_joint"
 TCP_LINK = "tcp"
 PAD_LINKS = ("finger_left", "finger_right")
 
-FT300_MASS_KG = 0.300
-FT300_THICKNESS_M = 0.0375
-GRIPPER_BODY_MASS_KG = 0.825
-FINGER_MASS_KG = 0.050
 TCP_FRAME_MASS_KG = 0.001
-GRIPPER_BODY_SIZE_M = (0.085, 0.065, 0.100)
-PAD_SIZE_M = (0.010, 0.022, 0.038)
-GRIPPER_STROKE_M = 0.085
-"""2F-85 full opening between the pads."""
-TCP_IN_GRIPPER_M = 0.125
-"""TCP below the gripper's coupling face (between the pads, 6 mm above their tips)."""
 TOOL_MASS_KG = GRIPPER_BODY_MASS_KG + 2 * FINGER_MASS_KG + TCP_FRAME_MASS_KG
 TOOL_COM_IN_SENSOR_M = np.array(
     [
@@ -201,7 +202,7 @@ def cell_robot_urdf_text(visuals: bool = True) -> str:
         elif name in ("ee_link", "tool0", "base"):
             _inertial(link, 1e-3, {"ixx": 1e-7, "iyy": 1e-7, "izz": 1e-7})
 
-    ft_size = (0.075, 0.075, FT300_THICKNESS_M)
+    ft_size = (FT300_DIAMETER_M, FT300_DIAMETER_M, FT300_THICKNESS_M)
     _box_link(robot, "ft300", FT300_MASS_KG, ft_size, f"0 0 {ft_size[2] / 2}", "0.2 0.2 0.2 1")
     _joint(robot, "tool0_ft300_joint", "fixed", "tool0", "ft300")
     body = GRIPPER_BODY_SIZE_M
@@ -255,62 +256,16 @@ def cell_robot_urdf_path(visuals: bool = True) -> Path:
     return path
 
 
-# -- kinematics (pure numpy; tests/test_sim.py checks it against pybullet) ---------------------
-
-
-@dataclass(frozen=True)
-class _Step:
-    transform: np.ndarray  # 4x4, the joint origin
-    axis: np.ndarray | None  # revolute axis in the joint frame, None for fixed
+# -- kinematics (segdmp.urdf; tests/test_sim.py checks it against pybullet) ------------------
 
 
 @functools.lru_cache(maxsize=1)
-def _chain() -> tuple[_Step, ...]:
-    robot = ET.fromstring(cell_robot_urdf_text())
-    by_child = {j.find("child").get("link"): j for j in robot.findall("joint")}
-    steps: list[_Step] = []
-    link = TCP_LINK
-    while link in by_child:
-        joint = by_child[link]
-        origin = joint.find("origin")
-        xyz = [float(v) for v in origin.get("xyz", "0 0 0").split()]
-        rpy = [float(v) for v in origin.get("rpy", "0 0 0").split()]
-        transform = np.eye(4)
-        transform[:3, :3] = _quat.rpy_matrix(*rpy)
-        transform[:3, 3] = xyz
-        axis = None
-        if joint.get("type") == "revolute":
-            axis = np.array([float(v) for v in joint.find("axis").get("xyz").split()])
-        elif joint.get("type") != "fixed":
-            raise RuntimeError(f"unexpected joint {joint.get('name')} on the arm chain")
-        steps.append(_Step(transform, axis))
-        link = joint.find("parent").get("link")
-    steps.reverse()
-    # merge consecutive fixed transforms into the next joint's origin
-    merged: list[_Step] = []
-    pending = np.eye(4)
-    for step in steps:
-        pending = pending @ step.transform
-        if step.axis is not None:
-            merged.append(_Step(pending, step.axis))
-            pending = np.eye(4)
-    merged.append(_Step(pending, None))
-    if sum(s.axis is not None for s in merged) != 6:
-        raise RuntimeError("the UR5 chain should have 6 revolute joints")
-    return tuple(merged)
-
-
-def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
-    x, y, z = axis
-    c, s = math.cos(angle), math.sin(angle)
-    t = 1 - c
-    return np.array(
-        [
-            [t * x * x + c, t * x * y - s * z, t * x * z + s * y],
-            [t * x * y + s * z, t * y * y + c, t * y * z - s * x],
-            [t * x * z - s * y, t * y * z + s * x, t * z * z + c],
-        ]
-    )
+def _arm_chain() -> KinematicChain:
+    model = parse_urdf(cell_robot_urdf_text(visuals=False), source="the cell's UR5")
+    chain = model.chain(TCP_LINK)
+    if chain.joint_names != ARM_JOINTS:
+        raise RuntimeError(f"the UR5 chain should be {ARM_JOINTS}, got {chain.joint_names}")
+    return chain
 
 
 def cross(a, b) -> np.ndarray:
@@ -326,49 +281,6 @@ def rot_z(angle_rad: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def _cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (n, 3) arrays (np.cross is ~10x slower for small arrays)."""
-    out = np.empty_like(a)
-    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
-    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
-    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    return out
-
-
-@functools.lru_cache(maxsize=1)
-def _fk_terms() -> tuple[tuple, np.ndarray, np.ndarray]:
-    """Per revolute joint: (origin translation, origin rotation, axis in the parent frame,
-    basis-axis index or -1), and the final fixed transform to the TCP."""
-    joints = []
-    chain = _chain()
-    for step in chain[:-1]:
-        axis = step.axis
-        basis = -1
-        for k in range(3):
-            if np.allclose(axis, np.eye(3)[k]):
-                basis = k
-        r_o = step.transform[:3, :3].copy()
-        joints.append((step.transform[:3, 3].copy(), r_o, r_o @ axis, basis, axis))
-    last = chain[-1].transform
-    return tuple(joints), last[:3, 3].copy(), last[:3, :3].copy()
-
-
-def _origin_times_joint(r_o: np.ndarray, basis: int, axis: np.ndarray, angle: float) -> np.ndarray:
-    """``R_origin @ Rot(axis, angle)``, by columns when the axis is a basis vector."""
-    c, s = math.cos(angle), math.sin(angle)
-    if basis == 2:
-        m = r_o.copy()
-        m[:, 0] = c * r_o[:, 0] + s * r_o[:, 1]
-        m[:, 1] = c * r_o[:, 1] - s * r_o[:, 0]
-        return m
-    if basis == 1:
-        m = r_o.copy()
-        m[:, 0] = c * r_o[:, 0] - s * r_o[:, 2]
-        m[:, 2] = s * r_o[:, 0] + c * r_o[:, 2]
-        return m
-    return r_o @ _axis_rotation(axis, angle)
-
-
 def forward_kinematics(q_rad) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """TCP pose and geometric Jacobian of the arm.
 
@@ -378,22 +290,7 @@ def forward_kinematics(q_rad) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     rotation : (3, 3) TCP orientation (columns: tool axes in the base frame)
     jacobian : (6, 6) ``[v; w] = J qdot``, base frame, linear rows first
     """
-    joints, t_last, r_last = _fk_terms()
-    rot = np.eye(3)
-    pos = np.zeros(3)
-    origins = np.empty((6, 3))
-    axes = np.empty((6, 3))
-    for i, (t_o, r_o, axis_in_parent, basis, axis) in enumerate(joints):
-        pos = pos + rot @ t_o
-        origins[i] = pos
-        axes[i] = rot @ axis_in_parent
-        rot = rot @ _origin_times_joint(r_o, basis, axis, float(q_rad[i]))
-    pos = pos + rot @ t_last
-    rot = rot @ r_last
-    jacobian = np.empty((6, 6))
-    jacobian[:3] = _cross_rows(axes, pos - origins).T
-    jacobian[3:] = axes.T
-    return pos, rot, jacobian
+    return _arm_chain().forward_kinematics(q_rad)
 
 
 def solve_ik(

@@ -4,10 +4,12 @@
 demonstration (arm, gripper, workpieces, TCP path) that plays without network;
 ``show_page("demo.html")`` shows it in a notebook through an iframe; ``plot_signals(demo)``
 draws the nine signals the paper's CNN reads, with phases shaded and gripper events marked.
-The forward kinematics here is for drawing only (the simulator has its own).
+The URDF reader and its forward kinematics are :mod:`segdmp.urdf` (re-exported here), the ones
+the simulator uses.
 """
 
 from segdmp.data import PHASE_COLOURS
+from segdmp.urdf import UrdfError, UrdfJoint, UrdfModel, UrdfVisual, read_urdf
 from segdmp.viz._assets import (
     build_reduced_meshes,
     load_reduced_mesh,
@@ -32,7 +34,6 @@ from segdmp.viz._page import (
 )
 from segdmp.viz._plot import plot_path_3d
 from segdmp.viz._signals import plot_signals
-from segdmp.viz._urdf import UrdfError, UrdfJoint, UrdfModel, UrdfVisual, read_urdf
 
 __all__ = [
     "write_scene_page",

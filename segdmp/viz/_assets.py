@@ -20,6 +20,7 @@ import numpy as np
 
 from segdmp._atomic import atomic_write_text
 from segdmp._paths import assets_dir
+from segdmp.urdf import read_urdf
 from segdmp.viz._mesh import (
     MeshError,
     MeshPart,
@@ -30,7 +31,6 @@ from segdmp.viz._mesh import (
     read_mesh_file,
     save_mesh_parts,
 )
-from segdmp.viz._urdf import read_urdf
 
 __all__ = [
     "ur5_urdf_path",

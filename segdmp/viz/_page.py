@@ -18,12 +18,21 @@ from typing import Any
 
 import numpy as np
 
+from segdmp import quaternion
 from segdmp._atomic import atomic_write_text
 from segdmp._paths import assets_dir
+from segdmp._tool import (
+    FT300_DIAMETER_M,
+    FT300_THICKNESS_M,
+    GRIPPER_BODY_SIZE_M,
+    GRIPPER_STROKE_M,
+    PAD_SIZE_M,
+    TCP_IN_GRIPPER_M,
+)
 from segdmp.data import PHASE_COLOURS, Demonstration, DemonstrationError, Phase
+from segdmp.urdf import UrdfError, UrdfModel, UrdfVisual, joint_motion, path_within, read_urdf
 from segdmp.viz._assets import load_reduced_mesh, ur5_urdf_path
 from segdmp.viz._mesh import MeshError, MeshPart, decimate_to_triangle_count, read_mesh_file
-from segdmp.viz._urdf import UrdfModel, UrdfVisual, joint_motion, read_urdf
 
 __all__ = [
     "SceneObject",
@@ -45,15 +54,6 @@ _SENSOR_COLOUR = (0.6, 0.62, 0.65)
 _BENCH_COLOUR = (0.86, 0.84, 0.8)
 _BENCH_SIZE_M = (1.6, 1.6)
 
-# Gripper drawing, the same boxes as segdmp.sim's tool (Robotiq data sheets): an FT 300
-# (75 mm x 37.5 mm), a 2F-85 body 85 x 65 x 100 mm, pads 10 x 22 x 38 mm opening along the TCP
-# x axis; the TCP is 125 mm below the body's coupling face, between the pads.
-_SENSOR_RADIUS_M = 0.0375
-_SENSOR_THICKNESS_M = 0.0375
-_BODY_SIZE_M = (0.085, 0.065, 0.100)
-_PAD_SIZE_M = (0.010, 0.022, 0.038)
-_TCP_BELOW_COUPLING_M = 0.125
-_MAX_WIDTH_M = 0.085
 
 # three.js cylinders run along y, URDF cylinders (and the sensor) along z.
 _Y_TO_Z = np.array([[1, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]], dtype=float)
@@ -81,12 +81,16 @@ class SceneObject:
         If True, the object is carried while the gripper is closed on it: it attaches when
         the gripper command goes to 1 with the TCP within ``grasp_distance_m`` of the
         object's bounding box, and stays where it is released.
+    within : path-like, optional
+        A folder the URDF and its meshes must lie in (objects from a recording's metadata:
+        the kit's ``assets/``).
     """
 
     urdf: str | os.PathLike
     position_m: Sequence[float] = (0.0, 0.0, 0.0)
     quaternion_wxyz: Sequence[float] = (1.0, 0.0, 0.0, 0.0)
     graspable: bool = False
+    within: str | os.PathLike | None = None
 
     def pose(self) -> np.ndarray:
         q = np.asarray(self.quaternion_wxyz, dtype=np.float64)
@@ -96,20 +100,31 @@ class SceneObject:
         if abs(np.linalg.norm(q) - 1.0) > 1e-6:
             raise ValueError(f"{self.urdf}: quaternion_wxyz {q.tolist()} is not unit")
         transform = np.eye(4)
-        transform[:3, :3] = _quat_to_matrix(q)
+        transform[:3, :3] = quaternion.to_matrix(q)
         transform[:3, 3] = p
         return transform
 
     @classmethod
     def from_metadata(cls, entry: dict[str, Any]) -> SceneObject:
-        """From a ``metadata["scene"]`` entry; a relative ``urdf`` is relative to ``assets/``."""
-        if not isinstance(entry, dict) or "urdf" not in entry:
-            raise DemonstrationError(f"metadata 'scene' entries need a 'urdf' key, got {entry!r}")
-        urdf = Path(entry["urdf"])
-        if not urdf.is_absolute():
-            urdf = assets_dir() / urdf
+        """From a ``metadata["scene"]`` entry, whose ``urdf`` is a path inside ``assets/``.
+
+        Raises
+        ------
+        DemonstrationError
+            For an entry without a ``urdf`` string, or one that names a file outside the kit's
+            ``assets/`` folder (absolute, or climbing out with ``..``).
+        """
+        if not isinstance(entry, dict) or not isinstance(entry.get("urdf"), str):
+            raise DemonstrationError(
+                f"metadata 'scene' entries need a 'urdf' path string, got {entry!r}"
+            )
+        try:
+            urdf = path_within(entry["urdf"], assets_dir(), "metadata 'scene' urdf")
+        except UrdfError as err:
+            raise DemonstrationError(str(err)) from None
         return cls(
             urdf=urdf,
+            within=assets_dir(),
             position_m=tuple(entry.get("position_m", (0.0, 0.0, 0.0))),
             quaternion_wxyz=tuple(entry.get("quaternion_wxyz", (1.0, 0.0, 0.0, 0.0))),
             graspable=bool(entry.get("graspable", False)),
@@ -117,75 +132,6 @@ class SceneObject:
 
 
 # -- small geometry helpers ---------------------------------------------------------------------
-def _quat_to_matrix(q: np.ndarray) -> np.ndarray:
-    """Unit quaternions ``[w, x, y, z]`` (..., 4) to rotation matrices (..., 3, 3)."""
-    w, x, y, z = np.moveaxis(np.asarray(q, dtype=np.float64), -1, 0)
-    return np.stack(
-        [
-            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-        ],
-        -2,
-    )
-
-
-def _matrix_to_quat(r: np.ndarray) -> np.ndarray:
-    """Rotation matrices (..., 3, 3) to unit quaternions ``[w, x, y, z]`` with w >= 0."""
-    r = np.asarray(r, dtype=np.float64)
-    m = r.reshape(-1, 3, 3)
-    out = np.empty((m.shape[0], 4))
-    for k, a in enumerate(m):
-        # Shepperd's method: divide by the largest of 4 candidates for stability.
-        trace = np.trace(a)
-        candidates = [trace, a[0, 0], a[1, 1], a[2, 2]]
-        i = int(np.argmax(candidates))
-        if i == 0:
-            s = 2.0 * np.sqrt(1.0 + trace)
-            q = [
-                0.25 * s,
-                (a[2, 1] - a[1, 2]) / s,
-                (a[0, 2] - a[2, 0]) / s,
-                (a[1, 0] - a[0, 1]) / s,
-            ]
-        elif i == 1:
-            s = 2.0 * np.sqrt(1.0 + a[0, 0] - a[1, 1] - a[2, 2])
-            q = [
-                (a[2, 1] - a[1, 2]) / s,
-                0.25 * s,
-                (a[0, 1] + a[1, 0]) / s,
-                (a[0, 2] + a[2, 0]) / s,
-            ]
-        elif i == 2:
-            s = 2.0 * np.sqrt(1.0 + a[1, 1] - a[0, 0] - a[2, 2])
-            q = [
-                (a[0, 2] - a[2, 0]) / s,
-                (a[0, 1] + a[1, 0]) / s,
-                0.25 * s,
-                (a[1, 2] + a[2, 1]) / s,
-            ]
-        else:
-            s = 2.0 * np.sqrt(1.0 + a[2, 2] - a[0, 0] - a[1, 1])
-            q = [
-                (a[1, 0] - a[0, 1]) / s,
-                (a[0, 2] + a[2, 0]) / s,
-                (a[1, 2] + a[2, 1]) / s,
-                0.25 * s,
-            ]
-        q = np.asarray(q)
-        out[k] = q / np.linalg.norm(q) * (1.0 if q[0] >= 0 else -1.0)
-    return out.reshape(*r.shape[:-2], 4)
-
-
-def _continuous_quaternions(q: np.ndarray) -> np.ndarray:
-    """Flip signs so consecutive quaternions lie in the same hemisphere (smooth key tracks)."""
-    q = np.array(q, dtype=np.float64)
-    for k in range(1, q.shape[0]):
-        if np.dot(q[k], q[k - 1]) < 0:
-            q[k] = -q[k]
-    return q
-
-
 def _key_indices(values: np.ndarray, tolerance: float, max_step: float = np.inf) -> np.ndarray:
     """Indices of keys to keep so linear interpolation between them stays within ``tolerance``.
 
@@ -456,7 +402,7 @@ def _resolve_scene(demo: Demonstration, scene_urdfs) -> list[SceneObject]:
 
 def _pose_tracks(path: str, poses: np.ndarray, frame_times: np.ndarray) -> list[_Track]:
     """Position and quaternion tracks of a node from its (F, 4, 4) poses at the frames."""
-    quat = _continuous_quaternions(_matrix_to_quat(poses[:, :3, :3]))
+    quat = quaternion.make_continuous(quaternion.from_matrix(poses[:, :3, :3]))
     keys_p = _key_indices(poses[:, :3, 3], _POSITION_TOL_M)
     keys_q = _key_indices(quat, _QUATERNION_TOL)
     return [
@@ -468,7 +414,7 @@ def _pose_tracks(path: str, poses: np.ndarray, frame_times: np.ndarray) -> list[
 
 def _homogeneous(position_m: np.ndarray, quaternion_wxyz: np.ndarray) -> np.ndarray:
     transform = np.zeros((position_m.shape[0], 4, 4))
-    transform[:, :3, :3] = _quat_to_matrix(quaternion_wxyz)
+    transform[:, :3, :3] = quaternion.to_matrix(quaternion_wxyz)
     transform[:, :3, 3] = position_m
     transform[:, 3, 3] = 1.0
     return transform
@@ -546,24 +492,26 @@ class _PageBuilder:
 
         demo, frames = self.demo, self.frames
         grip = self.vis[f"{parent}/gripper"]
-        coupling_z = -_TCP_BELOW_COUPLING_M
+        coupling_z = -TCP_IN_GRIPPER_M
         sensor_pose = _Y_TO_Z.copy()
-        sensor_pose[2, 3] = coupling_z - _SENSOR_THICKNESS_M / 2
+        sensor_pose[2, 3] = coupling_z - FT300_THICKNESS_M / 2
         grip["sensor"].set_object(
-            g.Cylinder(_SENSOR_THICKNESS_M, _SENSOR_RADIUS_M), _material(_SENSOR_COLOUR)
+            g.Cylinder(FT300_THICKNESS_M, FT300_DIAMETER_M / 2), _material(_SENSOR_COLOUR)
         )
         grip["sensor"].set_transform(sensor_pose)
-        grip["body"].set_object(g.Box(list(_BODY_SIZE_M)), _material(_GRIPPER_COLOUR))
-        grip["body"].set_transform(_translation([0.0, 0.0, coupling_z + _BODY_SIZE_M[2] / 2]))
+        grip["body"].set_object(g.Box(list(GRIPPER_BODY_SIZE_M)), _material(_GRIPPER_COLOUR))
+        grip["body"].set_transform(
+            _translation([0.0, 0.0, coupling_z + GRIPPER_BODY_SIZE_M[2] / 2])
+        )
         if demo.gripper_width_m is not None:
-            width = np.clip(demo.gripper_width_m[frames], 0.0, _MAX_WIDTH_M)
+            width = np.clip(demo.gripper_width_m[frames], 0.0, GRIPPER_STROKE_M)
         else:
-            width = np.full(frames.shape[0], _MAX_WIDTH_M)
-        pad_z = coupling_z + _BODY_SIZE_M[2] + _PAD_SIZE_M[2] / 2
+            width = np.full(frames.shape[0], GRIPPER_STROKE_M)
+        pad_z = coupling_z + GRIPPER_BODY_SIZE_M[2] + PAD_SIZE_M[2] / 2
         keys = _key_indices(width, _WIDTH_TOL_M)
         for side, sign in (("finger_left", 1.0), ("finger_right", -1.0)):
-            grip[side].set_object(g.Box(list(_PAD_SIZE_M)), _material(_PAD_COLOUR))
-            x = sign * (width / 2 + _PAD_SIZE_M[0] / 2)
+            grip[side].set_object(g.Box(list(PAD_SIZE_M)), _material(_PAD_COLOUR))
+            x = sign * (width / 2 + PAD_SIZE_M[0] / 2)
             positions = np.column_stack([x, np.zeros_like(x), np.full_like(x, pad_z)])
             grip[side].set_transform(_translation(positions[0]))
             self.tracks.append(
@@ -578,7 +526,7 @@ class _PageBuilder:
         """Workpieces: static, except graspable ones carried while the gripper holds them."""
         object_bounds = []
         for index, obj in enumerate(objects):
-            model = read_urdf(obj.urdf)
+            model = read_urdf(obj.urdf, within=obj.within)
             poses = model.forward_kinematics(np.zeros(len(model.actuated_joints)))
             link_paths = {}
             for link in model.links:

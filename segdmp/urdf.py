@@ -1,4 +1,4 @@
-"""A small URDF reader and forward kinematics in numpy, for drawing.
+"""The kit's URDF reader and forward kinematics (pure numpy): the simulator's and the pages'.
 
 Reads links, joints (origin, axis, limits, mimic), and visual geometry (mesh, box, cylinder,
 sphere, with material colours). Forward kinematics composes, along the tree from the root,
@@ -6,12 +6,20 @@ sphere, with material colours). Forward kinematics composes, along the tree from
     T_child = T_parent @ T_origin @ M(q),
 
 with ``M(q)`` a rotation by ``q`` about the joint axis (revolute, continuous) or a translation by
-``q`` along it (prismatic), and identity for fixed joints (URDF specification, ROS wiki).
+``q`` along it (prismatic), and identity for fixed joints (URDF specification, ROS wiki):
+:meth:`UrdfModel.forward_kinematics` gives every link, batched over joint vectors (for drawing);
+:meth:`UrdfModel.chain` gives a :class:`KinematicChain` from the root to one link with its
+geometric Jacobian, fast for one joint vector (for control at 125 Hz).
+
+A URDF named by a file someone else wrote (a recording's ``metadata["scene"]``) is read with
+``within=`` a folder: the URDF and every mesh it names must lie inside it
+(:func:`path_within`).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import sys
 import xml.etree.ElementTree as ET
@@ -25,9 +33,13 @@ __all__ = [
     "UrdfJoint",
     "UrdfVisual",
     "UrdfModel",
+    "KinematicChain",
     "read_urdf",
+    "parse_urdf",
+    "path_within",
     "resolve_package_uri",
     "rpy_to_matrix",
+    "joint_motion",
 ]
 
 _MOVING = ("revolute", "continuous", "prismatic")
@@ -40,15 +52,34 @@ class UrdfError(ValueError):
 
 def rpy_to_matrix(rpy: Sequence[float]) -> np.ndarray:
     """URDF roll-pitch-yaw (fixed axes X, Y, Z) to a rotation matrix ``Rz(y) Ry(p) Rx(r)``."""
-    r, p, y = (float(a) for a in rpy)
-    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
+    roll, pitch, yaw = (float(a) for a in rpy)
+    cr, sr = np.cos(roll), np.sin(roll)
+    cp, sp = np.cos(pitch), np.sin(pitch)
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def path_within(path: str | os.PathLike, root: str | os.PathLike, what: str) -> Path:
+    """``path`` (relative to ``root`` unless absolute), refused unless it lies inside ``root``.
+
+    Raises
+    ------
+    UrdfError
+        Naming ``what`` when the path is absolute and outside, or climbs out with ``..`` (also
+        through a symbolic link).
+    """
+    root = Path(root).resolve()
+    candidate = Path(path)
+    full = (candidate if candidate.is_absolute() else root / candidate).resolve()
+    if full != root and root not in full.parents:
+        raise UrdfError(
+            f"{what}: {str(path)!r} is outside {root}; only files inside that folder are read "
+            "(a relative path without '..')"
+        )
+    return full
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -166,6 +197,10 @@ class UrdfModel:
             poses[j.child] = poses[j.parent] @ j.origin @ motion
         return poses
 
+    def chain(self, tip_link: str) -> KinematicChain:
+        """The serial chain from the root to ``tip_link`` (see :class:`KinematicChain`)."""
+        return KinematicChain(self, tip_link)
+
 
 def joint_motion(joint: UrdfJoint, value: np.ndarray | None, batch: tuple[int, ...]) -> np.ndarray:
     """The joint's motion ``M(q)`` as (..., 4, 4): rotation about / translation along its axis."""
@@ -182,6 +217,121 @@ def joint_motion(joint: UrdfJoint, value: np.ndarray | None, batch: tuple[int, .
     s, c = np.sin(q)[..., None, None], np.cos(q)[..., None, None]
     motion[..., :3, :3] = np.eye(3) + s * k + (1 - c) * (k @ k)
     return motion
+
+
+# -- a serial chain for control -----------------------------------------------------------------
+def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    x, y, z = axis
+    c, s = math.cos(angle), math.sin(angle)
+    t = 1 - c
+    return np.array(
+        [
+            [t * x * x + c, t * x * y - s * z, t * x * z + s * y],
+            [t * x * y + s * z, t * y * y + c, t * y * z - s * x],
+            [t * x * z - s * y, t * y * z + s * x, t * z * z + c],
+        ]
+    )
+
+
+def _origin_times_joint(r_o: np.ndarray, basis: int, axis: np.ndarray, angle: float) -> np.ndarray:
+    """``R_origin @ Rot(axis, angle)``, by columns when the axis is a basis vector."""
+    c, s = math.cos(angle), math.sin(angle)
+    if basis == 2:
+        m = r_o.copy()
+        m[:, 0] = c * r_o[:, 0] + s * r_o[:, 1]
+        m[:, 1] = c * r_o[:, 1] - s * r_o[:, 0]
+        return m
+    if basis == 1:
+        m = r_o.copy()
+        m[:, 0] = c * r_o[:, 0] - s * r_o[:, 2]
+        m[:, 2] = s * r_o[:, 0] + c * r_o[:, 2]
+        return m
+    return r_o @ _axis_rotation(axis, angle)
+
+
+def _cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (n, 3) arrays (np.cross is ~10x slower for small arrays)."""
+    out = np.empty_like(a)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
+class KinematicChain:
+    """The revolute joints from a URDF's root to one link: pose and geometric Jacobian.
+
+    Consecutive fixed joints are merged into the next joint's origin, so one evaluation costs
+    one rotation per revolute joint. Build it with :meth:`UrdfModel.chain`.
+
+    Attributes
+    ----------
+    joint_names : tuple of str
+        The revolute joints from the root out: the order of the joint vector.
+    """
+
+    def __init__(self, model: UrdfModel, tip_link: str) -> None:
+        by_child = {j.child: j for j in model.joints}
+        if tip_link not in model.links:
+            raise UrdfError(f"{model.source}: no link named {tip_link!r}")
+        path: list[UrdfJoint] = []
+        link = tip_link
+        while link in by_child:
+            joint = by_child[link]
+            if joint.type not in ("revolute", "fixed") or joint.mimic is not None:
+                raise UrdfError(
+                    f"{model.source}: joint {joint.name!r} ({joint.type}) on the chain to "
+                    f"{tip_link!r}; a chain has revolute and fixed joints only"
+                )
+            path.append(joint)
+            link = joint.parent
+        path.reverse()
+        joints = []
+        pending = np.eye(4)
+        for joint in path:
+            pending = pending @ joint.origin
+            if joint.type == "revolute":
+                r_o = pending[:3, :3].copy()
+                basis = -1
+                for k in range(3):
+                    if np.allclose(joint.axis, np.eye(3)[k]):
+                        basis = k
+                joints.append((pending[:3, 3].copy(), r_o, r_o @ joint.axis, basis, joint.axis))
+                pending = np.eye(4)
+        self.joint_names = tuple(j.name for j in path if j.type == "revolute")
+        self._joints = tuple(joints)
+        self._t_last = pending[:3, 3].copy()
+        self._r_last = pending[:3, :3].copy()
+
+    @property
+    def n_joints(self) -> int:
+        return len(self._joints)
+
+    def forward_kinematics(self, q_rad) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The tip's pose and the geometric Jacobian at ``q_rad`` (rad, :attr:`joint_names`).
+
+        Returns
+        -------
+        position_m : (3,) the tip's position in the root frame
+        rotation : (3, 3) the tip's orientation (columns: its axes in the root frame)
+        jacobian : (6, n) ``[v; w] = J qdot``, root frame, linear rows first
+        """
+        rot = np.eye(3)
+        pos = np.zeros(3)
+        n = len(self._joints)
+        origins = np.empty((n, 3))
+        axes = np.empty((n, 3))
+        for i, (t_o, r_o, axis_in_parent, basis, axis) in enumerate(self._joints):
+            pos = pos + rot @ t_o
+            origins[i] = pos
+            axes[i] = rot @ axis_in_parent
+            rot = rot @ _origin_times_joint(r_o, basis, axis, float(q_rad[i]))
+        pos = pos + rot @ self._t_last
+        rot = rot @ self._r_last
+        jacobian = np.empty((6, n))
+        jacobian[:3] = _cross_rows(axes, pos - origins).T
+        jacobian[3:] = axes.T
+        return pos, rot, jacobian
 
 
 # -- parsing ------------------------------------------------------------------------------------
@@ -247,7 +397,9 @@ def _colour(material: ET.Element | None, named: Mapping[str, tuple], where: str)
 
 
 def read_urdf(
-    path: str | os.PathLike, package_dirs: Mapping[str, str | os.PathLike] | None = None
+    path: str | os.PathLike,
+    package_dirs: Mapping[str, str | os.PathLike] | None = None,
+    within: str | os.PathLike | None = None,
 ) -> UrdfModel:
     """Parse a URDF file.
 
@@ -258,23 +410,54 @@ def read_urdf(
     package_dirs : mapping, optional
         ``{package name: folder}`` for ``package://`` mesh filenames (see
         :func:`resolve_package_uri` for the fallbacks).
+    within : path-like, optional
+        A folder the file and every mesh it names must lie in (:func:`path_within`); a
+        relative ``path`` is then relative to it.
 
     Raises
     ------
     UrdfError
         For unreadable XML, a missing link or joint attribute, bad numbers, a joint type
-        outside the URDF specification, a zero joint axis, or a link graph that is not a tree.
+        outside the URDF specification, a zero joint axis, a link graph that is not a tree, or
+        a file outside ``within``.
     """
     path = Path(path)
+    if within is not None:
+        path = path_within(path, within, "URDF")
     if not path.is_file():
         raise UrdfError(f"{path}: no such URDF file")
     try:
-        root = ET.parse(path).getroot()
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        raise UrdfError(f"{path}: cannot be read as a UTF-8 text file ({err})") from err
+    model = parse_urdf(text, str(path), path.parent, package_dirs)
+    if within is not None:
+        for visual in model.visuals:
+            if visual.kind == "mesh":
+                where = f"{path}: link {visual.link!r} mesh"
+                if visual.path is None:
+                    path_within(visual.uri, path.parent, where)
+                else:
+                    path_within(visual.path, within, where)
+    return model
+
+
+def parse_urdf(
+    text: str,
+    source: str = "<memory>",
+    base_dir: str | os.PathLike = ".",
+    package_dirs: Mapping[str, str | os.PathLike] | None = None,
+) -> UrdfModel:
+    """Parse URDF text (``source`` names it in errors; relative meshes are found from
+    ``base_dir``). See :func:`read_urdf`."""
+    base_dir = Path(base_dir)
+    try:
+        root = ET.fromstring(text)
     except ET.ParseError as err:
-        raise UrdfError(f"{path}: not valid XML ({err})") from err
+        raise UrdfError(f"{source}: not valid XML ({err})") from err
     if root.tag != "robot":
-        raise UrdfError(f"{path}: the root element is <{root.tag}>, not <robot>")
-    where = str(path)
+        raise UrdfError(f"{source}: the root element is <{root.tag}>, not <robot>")
+    where = source
     named_colours = {}
     for material in root.findall("material"):
         rgba = _colour(material, {}, f"{where}: material {material.get('name')!r}")
@@ -296,7 +479,7 @@ def read_urdf(
                     visual,
                     name,
                     f"{where}: link {name!r} visual {k}",
-                    path.parent,
+                    base_dir,
                     named_colours,
                     package_dirs,
                 )
@@ -314,7 +497,7 @@ def read_urdf(
     if len(roots) != 1:
         raise UrdfError(f"{where}: expected one root link, found {roots or 'none (a cycle)'}")
     model = UrdfModel(
-        name=root.get("name", path.stem),
+        name=root.get("name", Path(source).stem),
         root=roots[0],
         links=tuple(links),
         joints=tuple(joints),

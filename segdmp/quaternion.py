@@ -33,6 +33,7 @@ __all__ = [
     "rotate",
     "from_axis_angle",
     "to_axis_angle",
+    "to_rpy",
     "from_xyzw",
     "to_xyzw",
     "make_continuous",
@@ -43,15 +44,18 @@ IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
 IDENTITY.setflags(write=False)
 """The identity rotation ``[1, 0, 0, 0]`` (read-only)."""
 
-# Below this angle (rad) the sinc-like factors use their Taylor series: no 0/0.
-_SMALL_ANGLE = 1e-6
+# Below this angle (rad) exp and log switch to their first-order forms (no 0/0); above it the
+# exact forms lose no digits.
+_SMALL = 1e-12
+# to_matrix uses quaternions this close to unit norm as they are.
+_UNIT_AS_IS = 1e-12
 
 
 def _as_last(value, size: int, name: str) -> np.ndarray:
     arr = np.asarray(value, dtype=np.float64)
     if arr.ndim == 0 or arr.shape[-1] != size:
         raise ValueError(f"{name}: last axis must have length {size}, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise ValueError(f"{name}: holds NaN or inf")
     return arr
 
@@ -107,8 +111,9 @@ def log(q) -> np.ndarray:
     """Rotation vector ``angle * axis`` of a unit quaternion (the shortest rotation).
 
     This is ``2 log(q)`` of the quaternion algebra, taken for the representative with
-    ``w >= 0``, so the angle is in ``[0, pi]``. The input is assumed unit (use
-    :func:`normalize` first).
+    ``w >= 0``, so the angle is in ``[0, pi]``: with ``s = |(x, y, z)|``,
+    ``log(q) = 2 atan2(s, w) (x, y, z) / s`` (and ``2 (x, y, z)`` below ``s = 1e-12``, where the
+    two agree to the last bit). The input is assumed unit (use :func:`normalize` first).
 
     Parameters
     ----------
@@ -121,19 +126,27 @@ def log(q) -> np.ndarray:
         Rotation vectors, radians.
     """
     q = _as_last(q, 4, "q")
+    if q.ndim == 1:
+        if q[0] < 0.0:
+            q = -q
+        s = float(np.linalg.norm(q[1:]))
+        if s < _SMALL:
+            return 2.0 * q[1:]
+        return 2.0 * np.arctan2(s, q[0]) * q[1:] / s
     q = np.where(q[..., :1] < 0.0, -q, q)
-    w = q[..., 0]
     v = q[..., 1:]
-    sin_half = np.linalg.norm(v, axis=-1)
-    angle = 2.0 * np.arctan2(sin_half, w)
-    small = sin_half < _SMALL_ANGLE
-    # angle / sin(angle/2) -> 2 / w for small angles (w ~ 1).
-    scale = np.where(small, 2.0 / np.where(small, w, 1.0), angle / np.where(small, 1.0, sin_half))
-    return v * scale[..., None]
+    s = np.linalg.norm(v, axis=-1)
+    small = s < _SMALL
+    angle = 2.0 * np.arctan2(s, q[..., 0])
+    big = angle[..., None] * v / np.where(small, 1.0, s)[..., None]
+    return np.where(small[..., None], 2.0 * v, big)
 
 
 def exp(rotation_vector) -> np.ndarray:
     """Unit quaternion of a rotation vector ``angle * axis`` (inverse of :func:`log`).
+
+    ``exp(v) = [cos(angle / 2), sin(angle / 2) v / angle]``; below an angle of 1e-12 rad,
+    ``[1, v / 2] / sqrt(1 + angle^2 / 4)``.
 
     Parameters
     ----------
@@ -143,16 +156,28 @@ def exp(rotation_vector) -> np.ndarray:
     Returns
     -------
     (..., 4) array
-        ``[cos(angle/2), sin(angle/2) * axis]``.
+        Unit quaternions ``[w, x, y, z]``.
     """
-    rv = _as_last(rotation_vector, 3, "rotation_vector")
-    angle = np.linalg.norm(rv, axis=-1)
-    half = 0.5 * angle
-    small = angle < _SMALL_ANGLE
-    # sin(angle/2) / angle -> 1/2 - angle^2 / 48 for small angles.
-    safe = np.where(small, 1.0, angle)
-    scale = np.where(small, 0.5 - angle * angle / 48.0, np.sin(half) / safe)
-    return np.concatenate([np.cos(half)[..., None], rv * scale[..., None]], axis=-1)
+    v = _as_last(rotation_vector, 3, "rotation_vector")
+    if v.ndim == 1:
+        angle = float(np.linalg.norm(v))
+        if angle < _SMALL:
+            return np.array([1.0, 0.5 * v[0], 0.5 * v[1], 0.5 * v[2]]) / np.sqrt(
+                1.0 + 0.25 * angle * angle
+            )
+        axis = v / angle
+        return np.concatenate([[np.cos(0.5 * angle)], np.sin(0.5 * angle) * axis])
+    angle = np.linalg.norm(v, axis=-1)
+    small = angle < _SMALL
+    axis = v / np.where(small, 1.0, angle)[..., None]
+    big = np.concatenate(
+        [np.cos(0.5 * angle)[..., None], np.sin(0.5 * angle)[..., None] * axis], axis=-1
+    )
+    tiny = (
+        np.concatenate([np.ones_like(angle)[..., None], 0.5 * v], axis=-1)
+        / np.sqrt(1.0 + 0.25 * angle * angle)[..., None]
+    )
+    return np.where(small[..., None], tiny, big)
 
 
 def slerp(q0, q1, fraction) -> np.ndarray:
@@ -179,6 +204,10 @@ def slerp(q0, q1, fraction) -> np.ndarray:
 def from_matrix(matrix) -> np.ndarray:
     """Unit quaternion (``w >= 0``) of a rotation matrix (Shepperd's method, stable everywhere).
 
+    The pivot is the trace when it is positive, else the largest diagonal element; with it,
+    ``s = 2 sqrt(1 + pivot terms)`` and e.g. for a positive trace
+    ``q = [s / 4, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s]``, normalised.
+
     Parameters
     ----------
     matrix : (..., 3, 3) array
@@ -187,70 +216,79 @@ def from_matrix(matrix) -> np.ndarray:
     m = np.asarray(matrix, dtype=np.float64)
     if m.ndim < 2 or m.shape[-2:] != (3, 3):
         raise ValueError(f"matrix: last two axes must be (3, 3), got shape {m.shape}")
-    if not np.all(np.isfinite(m)):
+    if not np.isfinite(m).all():
         raise ValueError("matrix: holds NaN or inf")
+    if m.ndim == 2:
+        rows = m.tolist()  # the same IEEE arithmetic as on numpy scalars, faster for one matrix
+        trace = rows[0][0] + rows[1][1] + rows[2][2]
+        if trace > 0:
+            branch = 0
+        elif rows[0][0] > rows[1][1] and rows[0][0] > rows[2][2]:
+            branch = 1
+        elif rows[1][1] > rows[2][2]:
+            branch = 2
+        else:
+            branch = 3
+        q = np.array(_shepperd(rows, branch))
+        q /= np.linalg.norm(q)
+        return -q if q[0] < 0 else q
     m00, m11, m22 = m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]
     trace = m00 + m11 + m22
-    # Four candidate formulas; each is accurate when its pivot is the largest.
-    candidates = np.stack(
-        [
-            np.stack(
-                [
-                    1.0 + trace,
-                    m[..., 2, 1] - m[..., 1, 2],
-                    m[..., 0, 2] - m[..., 2, 0],
-                    m[..., 1, 0] - m[..., 0, 1],
-                ],
-                -1,
-            ),
-            np.stack(
-                [
-                    m[..., 2, 1] - m[..., 1, 2],
-                    1.0 + m00 - m11 - m22,
-                    m[..., 0, 1] + m[..., 1, 0],
-                    m[..., 0, 2] + m[..., 2, 0],
-                ],
-                -1,
-            ),
-            np.stack(
-                [
-                    m[..., 0, 2] - m[..., 2, 0],
-                    m[..., 0, 1] + m[..., 1, 0],
-                    1.0 - m00 + m11 - m22,
-                    m[..., 1, 2] + m[..., 2, 1],
-                ],
-                -1,
-            ),
-            np.stack(
-                [
-                    m[..., 1, 0] - m[..., 0, 1],
-                    m[..., 0, 2] + m[..., 2, 0],
-                    m[..., 1, 2] + m[..., 2, 1],
-                    1.0 - m00 - m11 + m22,
-                ],
-                -1,
-            ),
-        ],
-        axis=-2,
-    )
-    pivots = np.stack([trace, m00, m11, m22], axis=-1)
-    best = np.argmax(pivots, axis=-1)
-    q = np.take_along_axis(candidates, best[..., None, None], axis=-2)[..., 0, :]
-    q = normalize(q)
+    first = (m00 > m11) & (m00 > m22)
+    branches = np.where(trace > 0, 0, np.where(first, 1, np.where(m11 > m22, 2, 3)))
+    q = np.empty(m.shape[:-2] + (4,))
+    for branch in range(4):
+        chosen = branches == branch
+        if np.any(chosen):
+            picked = m[chosen]
+            rows = [[picked[:, i, j] for j in range(3)] for i in range(3)]
+            q[chosen] = np.stack(_shepperd(rows, branch), axis=-1)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
     return np.where(q[..., :1] < 0.0, -q, q)
 
 
+def _shepperd(rows, branch: int) -> tuple:
+    """The four (unnormalised) components of :func:`from_matrix` for one pivot, from the
+    matrix entries ``rows[i][j]`` (numbers or arrays)."""
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = rows
+    if branch == 0:
+        s = 2.0 * np.sqrt(m00 + m11 + m22 + 1.0)
+        return 0.25 * s, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s
+    if branch == 1:
+        s = 2.0 * np.sqrt(1.0 + m00 - m11 - m22)
+        return (m21 - m12) / s, 0.25 * s, (m01 + m10) / s, (m02 + m20) / s
+    if branch == 2:
+        s = 2.0 * np.sqrt(1.0 + m11 - m00 - m22)
+        return (m02 - m20) / s, (m01 + m10) / s, 0.25 * s, (m12 + m21) / s
+    s = 2.0 * np.sqrt(1.0 + m22 - m00 - m11)
+    return (m10 - m01) / s, (m02 + m20) / s, (m12 + m21) / s, 0.25 * s
+
+
 def to_matrix(q) -> np.ndarray:
-    """Rotation matrix ``(..., 3, 3)`` of unit quaternions ``(..., 4)``."""
-    q = normalize(q)
-    w, x, y, z = np.moveaxis(q, -1, 0)
-    return np.stack(
-        [
-            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-        ],
-        axis=-2,
+    """Rotation matrix ``(..., 3, 3)`` of unit quaternions ``(..., 4)``.
+
+    ``R = [[1 - 2 (y^2 + z^2), 2 (x y - z w), 2 (x z + y w)], ...]``. Quaternions whose squared
+    norm is within 1e-12 of one are used as they are (normalising them would only move the
+    last bits); others are normalised first.
+    """
+    q = _as_last(q, 4, "q")
+    if q.ndim == 1:
+        w, x, y, z = q.tolist()  # the same IEEE arithmetic as on numpy scalars, faster
+        if abs(w * w + x * x + y * y + z * z - 1.0) > _UNIT_AS_IS:
+            w, x, y, z = normalize(q).tolist()
+        return np.array(_matrix_rows(w, x, y, z))
+    norm2 = np.sum(q * q, axis=-1)
+    if np.any(np.abs(norm2 - 1.0) > _UNIT_AS_IS):
+        q = normalize(q)
+    rows = _matrix_rows(*np.moveaxis(q, -1, 0))
+    return np.stack([np.stack(row, -1) for row in rows], -2)
+
+
+def _matrix_rows(w, x, y, z) -> tuple:
+    return (
+        (1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)),
+        (2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)),
+        (2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)),
     )
 
 
@@ -273,7 +311,11 @@ def rotate(q, vector) -> np.ndarray:
 
 
 def from_axis_angle(axis, angle_rad) -> np.ndarray:
-    """Unit quaternion rotating by ``angle_rad`` about ``axis`` (normalised here; not zero)."""
+    """Unit quaternion rotating by ``angle_rad`` about ``axis`` (normalised here; not zero).
+
+    ``[cos(a / 2), v sin(a / 2) / a]`` for the rotation vector ``v = angle * axis / |axis|`` and
+    ``a = |v|`` (``sin(a / 2) / a`` to second order below 1e-6 rad).
+    """
     axis = _as_last(axis, 3, "axis")
     norm = np.linalg.norm(axis, axis=-1, keepdims=True)
     if np.any(norm == 0.0):
@@ -281,7 +323,23 @@ def from_axis_angle(axis, angle_rad) -> np.ndarray:
     angle = np.asarray(angle_rad, dtype=np.float64)
     if not np.all(np.isfinite(angle)):
         raise ValueError("angle_rad: holds NaN or inf")
-    return exp(axis / norm * angle[..., None])
+    v = axis / norm * angle[..., None]
+    a = np.linalg.norm(v, axis=-1)
+    half = 0.5 * a
+    small = a < 1e-6
+    scale = np.where(small, 0.5 - a * a / 48.0, np.sin(half) / np.where(small, 1.0, a))
+    return np.concatenate([np.cos(half)[..., None], v * scale[..., None]], axis=-1)
+
+
+def to_rpy(q) -> np.ndarray:
+    """URDF roll-pitch-yaw (fixed axes X, Y, Z; the inverse of :func:`segdmp.urdf.rpy_to_matrix`)
+    of unit quaternions ``(..., 4)``, radians ``(..., 3)``, pitch in ``[-pi/2, pi/2]``."""
+    q = _as_last(q, 4, "q")
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return np.stack([roll, pitch, yaw], axis=-1)
 
 
 def to_axis_angle(q) -> tuple[np.ndarray, np.ndarray]:

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from segdmp import sim
+from segdmp import quaternion, sim
 from segdmp.data import Demonstration, Phase  # noqa: E402
 from segdmp.dmp import ForceCoupling  # noqa: E402
 from segdmp.sim import _robot  # noqa: E402
@@ -49,7 +49,7 @@ def test_forward_kinematics_matches_pybullet():
             np.testing.assert_allclose(p, state[4], atol=1e-7)
             q_pb = np.array([state[5][3], *state[5][:3]])
             q_pb /= np.linalg.norm(q_pb)  # pybullet's is unit to ~1e-8 only
-            q_ours = sim._quat.from_matrix(r)
+            q_ours = quaternion.from_matrix(r)
             assert abs(abs(np.dot(q_pb, q_ours)) - 1.0) < 1e-12
 
 
@@ -116,7 +116,7 @@ def test_teaching_records_a_complete_demonstration(usb_demo):
 def test_human_force_and_ft_agree_in_free_space(usb_demo):
     d = usb_demo
     free = np.flatnonzero(d.phase == Phase.INITIAL_APPROACH)
-    rot = np.array([sim._quat.to_matrix(q) for q in d.quaternion_wxyz[free]])
+    rot = quaternion.to_matrix(d.quaternion_wxyz[free])
     ft_base = np.einsum("nij,nj->ni", rot, d.force_N[free])
     error = np.linalg.norm(ft_base - d.human_force_N[free], axis=1)
     peak = np.max(np.linalg.norm(d.human_force_N[free], axis=1))

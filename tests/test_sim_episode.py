@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ast
 import json
 import math
 import subprocess
@@ -311,3 +312,24 @@ def test_replay_of_metadata_out_of_range_is_a_clear_error(usb_demo, tmp_path, ca
     assert main(["replay", str(path)]) == 2
     err = capsys.readouterr().err
     assert f"{path}: metadata: cell config: 'physics_hz' = 25000000 Hz" in err
+
+
+# -- one implementation --------------------------------------------------------------------------
+def test_the_simulator_has_no_quaternion_code_of_its_own():
+    """segdmp.quaternion is the one implementation; sim keeps only pybullet's order helpers."""
+    assert not (_REPO / "segdmp" / "sim" / "_quat.py").exists()
+    allowed = {"_wxyz_of_xyzw", "_xyzw_of_wxyz"}
+    quaternion_names = {
+        "multiply", "to_matrix", "from_matrix", "exp", "log", "slerp", "from_rotation_vector",
+        "rotation_vector_of_matrix", "rpy_matrix", "rpy_to_matrix", "rpy_of", "to_rpy",
+        "conjugate", "normalize", "from_axis_angle",
+    }  # fmt: skip
+    for folder in ("sim", "viz"):
+        for path in sorted((_REPO / "segdmp" / folder).glob("*.py")):
+            tree = ast.parse(path.read_text(encoding="utf-8"))
+            for node in ast.walk(tree):
+                if isinstance(node, ast.FunctionDef) and node.name not in allowed:
+                    name = node.name.lstrip("_")
+                    assert name not in quaternion_names and "quat" not in name, (
+                        f"{path.name} defines {node.name}: use segdmp.quaternion"
+                    )

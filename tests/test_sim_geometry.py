@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from segdmp import quaternion
-from segdmp.sim import _quat
+from segdmp.sim._bullet import _wxyz_of_xyzw, _xyzw_of_wxyz
 from segdmp.sim._human import minimum_jerk
 from segdmp.sim._workpieces import WORKPIECES, _octagon_prism
 
@@ -23,9 +23,9 @@ def test_quaternion_matrix_round_trip(w, x, y, z):
     if np.linalg.norm(q) < 1e-3:
         return
     q /= np.linalg.norm(q)
-    back = _quat.from_matrix(_quat.to_matrix(q))
+    back = quaternion.from_matrix(quaternion.to_matrix(q))
     assert abs(abs(np.dot(back, q)) - 1.0) < 1e-9
-    r = _quat.to_matrix(q)
+    r = quaternion.to_matrix(q)
     np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-12)
 
 
@@ -35,33 +35,42 @@ def test_rotation_vector_log_inverts_exp(a, b, c):
     v = np.array([a, b, c])
     if np.linalg.norm(v) > math.pi - 1e-3:
         return
-    r = _quat.to_matrix(_quat.from_rotation_vector(v))
-    np.testing.assert_allclose(_quat.rotation_vector_of_matrix(r), v, atol=1e-9)
+    r = quaternion.to_matrix(quaternion.exp(v))
+    np.testing.assert_allclose(quaternion.log(quaternion.from_matrix(r)), v, atol=1e-9)
 
 
 @settings(deadline=None, max_examples=60)
 @given(unit, unit, unit, unit, st.floats(-3.0, 3.0), st.floats(-3.0, 3.0), st.floats(-3.0, 3.0))
-def test_fast_paths_agree_with_the_kit_quaternion_module(w, x, y, z, a, b, c):
+def test_single_quaternion_paths_agree_with_the_batch_paths(w, x, y, z, a, b, c):
+    # the cell converts one rotation per call at 125 Hz and the recorder a whole recording at
+    # once: both give the same bits
     q = np.array([w, x, y, z])
     if np.linalg.norm(q) < 1e-3:
         return
     q /= np.linalg.norm(q)
-    np.testing.assert_allclose(_quat.to_matrix(q), quaternion.to_matrix(q), atol=1e-12)
+    batch = np.stack([q, q])
+    np.testing.assert_array_equal(quaternion.to_matrix(q), quaternion.to_matrix(batch)[1])
     r = quaternion.to_matrix(q)
-    np.testing.assert_allclose(_quat.from_matrix(r), quaternion.from_matrix(r), atol=1e-12)
+    np.testing.assert_array_equal(
+        quaternion.from_matrix(r), quaternion.from_matrix(np.stack([r, r]))[0]
+    )
     v = np.array([a, b, c])
-    np.testing.assert_allclose(_quat.from_rotation_vector(v), quaternion.exp(v), atol=1e-12)
+    for rv in (v, 1e-13 * v):
+        np.testing.assert_array_equal(quaternion.exp(rv), quaternion.exp(np.stack([rv, rv]))[0])
+    e = quaternion.exp(v)
+    for near in (e, quaternion.exp(1e-13 * v)):
+        np.testing.assert_array_equal(
+            quaternion.log(near), quaternion.log(np.stack([near, near]))[1]
+        )
     if np.linalg.norm(v) < math.pi - 1e-3:
-        rv = _quat.rotation_vector_of_matrix(quaternion.to_matrix(quaternion.exp(v)))
-        np.testing.assert_allclose(rv, quaternion.log(quaternion.exp(v)), atol=1e-9)
-    other = quaternion.exp(v)
-    np.testing.assert_allclose(_quat.multiply(q, other), quaternion.multiply(q, other), atol=1e-12)
+        rv = quaternion.log(quaternion.from_matrix(quaternion.to_matrix(e)))
+        np.testing.assert_allclose(rv, v, atol=1e-9)
 
 
 def test_pybullet_order_conversion():
     q = np.array([0.5, 0.5, -0.5, 0.5])
-    assert _quat.to_xyzw(q) == [0.5, -0.5, 0.5, 0.5]
-    np.testing.assert_allclose(_quat.from_xyzw(_quat.to_xyzw(q)), q)
+    assert _xyzw_of_wxyz(q) == [0.5, -0.5, 0.5, 0.5]
+    np.testing.assert_allclose(_wxyz_of_xyzw(_xyzw_of_wxyz(q)), q)
 
 
 @settings(deadline=None, max_examples=50)
@@ -74,7 +83,7 @@ def test_minimum_jerk_is_monotone_from_zero_to_one(u1, u2):
 
 def _inside_boxes(point, boxes) -> bool:
     for box in boxes:
-        r = _quat.to_matrix(np.array(box.quaternion_wxyz))
+        r = quaternion.to_matrix(np.array(box.quaternion_wxyz))
         local = r.T @ (np.asarray(point) - np.asarray(box.position_m))
         if np.all(np.abs(local) <= np.asarray(box.half_extents_m) + 1e-12):
             return True

@@ -20,8 +20,10 @@ import functools
 
 import numpy as np
 
+from segdmp import quaternion
 from segdmp._quiet import quiet_c_output
-from segdmp.sim import _quat, _robot
+from segdmp.sim import _robot
+from segdmp.sim._bullet import _wxyz_of_xyzw, _xyzw_of_wxyz
 from segdmp.sim._config import CellConfig
 from segdmp.sim._grasp import Gripper
 from segdmp.sim._robot import CONTROL_HZ
@@ -47,7 +49,7 @@ def _scene_entries(name, fixture_pos, fixture_rot, part_pos, holder_pos) -> list
     """
 
     def entry(kind, position, rotation, graspable=False):
-        q = _quat.from_matrix(rotation)
+        q = quaternion.from_matrix(rotation)
         return {
             "urdf": f"workpieces/{name}_{kind}.urdf",
             "position_m": [float(v) for v in position],
@@ -63,7 +65,7 @@ def _scene_entries(name, fixture_pos, fixture_rot, part_pos, holder_pos) -> list
 
 
 def _rotation_of(quaternion_xyzw) -> np.ndarray:
-    return _quat.to_matrix(_quat.from_xyzw(quaternion_xyzw))
+    return quaternion.to_matrix(_wxyz_of_xyzw(quaternion_xyzw))
 
 
 class Cell:
@@ -192,7 +194,7 @@ class Cell:
             n = len(chunk)
             halves = [list(b.half_extents_m) for b in chunk]
             frames = [list(b.position_m) for b in chunk]
-            orients = [_quat.to_xyzw(b.quaternion_wxyz) for b in chunk]
+            orients = [_xyzw_of_wxyz(b.quaternion_wxyz) for b in chunk]
             collision = c.createCollisionShapeArray(
                 [c.GEOM_BOX] * n,
                 halfExtents=halves,
@@ -213,7 +215,7 @@ class Cell:
             baseCollisionShapeIndex=shapes[0][0],
             baseVisualShapeIndex=shapes[0][1],
             basePosition=list(position),
-            baseOrientation=_quat.to_xyzw(_quat.from_matrix(rotation)),
+            baseOrientation=_xyzw_of_wxyz(quaternion.from_matrix(rotation)),
             linkMasses=[share] * len(extra),
             linkCollisionShapeIndices=[s[0] for s in extra],
             linkVisualShapeIndices=[s[1] for s in extra],

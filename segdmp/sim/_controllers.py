@@ -15,11 +15,12 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from segdmp import quaternion
 from segdmp._units import check_position_metres
 from segdmp.data import Demonstration
 from segdmp.dmp import ForceCoupling
 from segdmp.segment import GripperEvent
-from segdmp.sim import _quat, _robot
+from segdmp.sim import _robot
 from segdmp.sim._cell import Cell
 from segdmp.sim._episode import Command, Controller, Observation
 from segdmp.sim._robot import CONTROL_HZ
@@ -132,7 +133,7 @@ class ReferenceTrajectory:
         if not np.isfinite(settle_s) or not 0.0 <= settle_s <= 60.0:
             raise ValueError(f"settle_s must be in [0, 60] s, got {settle_s}")
         t, pos, quat = _resample(*_as_pose_trajectory(trajectory))
-        rotation = np.array([_quat.to_matrix(q) for q in quat])
+        rotation = np.array([quaternion.to_matrix(q) for q in quat])
         return cls(t, pos, quat, rotation, _validate_events(gripper_events), float(settle_s))
 
     @property
@@ -232,12 +233,12 @@ class ForceControlled:
             return command
         self._filtered += self._alpha * (observation.wrench - self._filtered)
         shift, turn = self.coupling.offset(
-            _quat.from_matrix(observation.rotation), self._filtered[:3], self._filtered[3:]
+            quaternion.from_matrix(observation.rotation), self._filtered[:3], self._filtered[3:]
         )
         return dataclasses.replace(
             command,
             position_m=command.position_m + shift,
-            rotation=_quat.to_matrix(turn) @ command.rotation,
+            rotation=quaternion.to_matrix(turn) @ command.rotation,
         )
 
 

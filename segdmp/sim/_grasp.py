@@ -20,7 +20,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from segdmp.sim import _quat, _robot
+from segdmp import quaternion
+from segdmp.sim import _robot
+from segdmp.sim._bullet import _wxyz_of_xyzw, _xyzw_of_wxyz
 
 if TYPE_CHECKING:
     from segdmp.sim._cell import Cell
@@ -66,7 +68,7 @@ class GraspModel:
 
 
 def _rotation_of(quaternion_xyzw) -> np.ndarray:
-    return _quat.to_matrix(_quat.from_xyzw(quaternion_xyzw))
+    return quaternion.to_matrix(_wxyz_of_xyzw(quaternion_xyzw))
 
 
 class Gripper:
@@ -230,4 +232,4 @@ class Gripper:
         yaw = round(yaw / period) * period
         seated = _TOOL_DOWN @ _robot.rot_z(yaw)
         centred = np.array([0.0, rel_pos[1], rel_pos[2]])
-        return centred.tolist(), _quat.to_xyzw(_quat.from_matrix(seated))
+        return centred.tolist(), _xyzw_of_wxyz(quaternion.from_matrix(seated))

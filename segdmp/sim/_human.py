@@ -25,8 +25,9 @@ from collections.abc import Iterator
 
 import numpy as np
 
+from segdmp import quaternion
 from segdmp.data import Phase
-from segdmp.sim import _quat, _robot
+from segdmp.sim import _robot
 from segdmp.sim._admittance import Admittance
 from segdmp.sim._cell import CONTROL_HZ, TOOL_DOWN, Cell
 from segdmp.sim._episode import Command, Observation
@@ -392,7 +393,7 @@ class HumanTeacher:
             hand_velocity - centre_velocity
         )
         torque = (
-            HAND_ROT_STIFFNESS_NMPR * _quat.rotation_vector_of_matrix(hand_r @ r.T)
+            HAND_ROT_STIFFNESS_NMPR * quaternion.log(quaternion.from_matrix(hand_r @ r.T))
             - HAND_ROT_DAMPING_NMSPR * twist[3:]
         )
         # admittance: the wrench at the compliance centre, base frame
@@ -402,7 +403,7 @@ class HumanTeacher:
         torque_base = r @ wrench[3:] + cross(sensor_origin - centre, force_base)
         step = self._admittance.update(np.concatenate([force_base, torque_base]))
         centre_cmd = self._p_cmd + self._r_cmd @ centre_offset + step[:3]
-        self._r_cmd = _quat.to_matrix(_quat.from_rotation_vector(step[3:])) @ self._r_cmd
+        self._r_cmd = quaternion.to_matrix(quaternion.exp(step[3:])) @ self._r_cmd
         self._p_cmd = centre_cmd - self._r_cmd @ centre_offset
         human.t += 1.0 / CONTROL_HZ
         return Command(

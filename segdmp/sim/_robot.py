@@ -41,6 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
+from segdmp import quaternion
 from segdmp._atomic import atomic_write_text
 from segdmp._tool import (
     FINGER_MASS_KG,
@@ -53,7 +54,6 @@ from segdmp._tool import (
     PAD_SIZE_M,
     TCP_IN_GRIPPER_M,
 )
-from segdmp.sim import _quat
 from segdmp.urdf import KinematicChain, parse_urdf
 
 CONTROL_HZ = 125.0
@@ -314,7 +314,7 @@ def solve_ik(
         p, r, jac = forward_kinematics(q)
         error = np.empty(6)
         error[:3] = target_p - p
-        error[3:] = _quat.rotation_vector_of_matrix(target_r @ r.T)
+        error[3:] = quaternion.log(quaternion.from_matrix(target_r @ r.T))
         if np.max(np.abs(error)) < tolerance_m:
             break
         q += jac.T @ np.linalg.solve(jac @ jac.T + eye, error)
@@ -342,7 +342,7 @@ def solve_ik_from_state(
     q_start = np.asarray(q_start_rad, dtype=np.float64)
     error = np.empty(6)
     error[:3] = np.asarray(position_m) - p_now_m
-    error[3:] = _quat.rotation_vector_of_matrix(np.asarray(rotation) @ r_now.T)
+    error[3:] = quaternion.log(quaternion.from_matrix(np.asarray(rotation) @ r_now.T))
     error -= jacobian_now @ (q_start - np.asarray(q_now_rad))
     jac = jacobian_now
     return q_start + jac.T @ np.linalg.solve(jac @ jac.T + np.eye(6) * damping**2, error)

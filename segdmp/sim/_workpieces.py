@@ -537,7 +537,7 @@ def _urdf_body(name: str, boxes: Sequence[Box], mass: float) -> str:
             "    </inertial>",
         ]
     for box in boxes:
-        rpy = _rpy_of(box.quaternion_wxyz)
+        rpy = " ".join(f"{a:.9g}" for a in quaternion.to_rpy(box.quaternion_wxyz))
         size = " ".join(f"{2 * h:.6g}" for h in box.half_extents_m)
         xyz = " ".join(f"{v:.6g}" for v in box.position_m)
         rgba = " ".join(f"{v:.3g}" for v in box.rgba)
@@ -549,14 +549,6 @@ def _urdf_body(name: str, boxes: Sequence[Box], mass: float) -> str:
         ]
     lines += ["  </link>", "</robot>", ""]
     return "\n".join(lines)
-
-
-def _rpy_of(q) -> str:
-    w, x, y, z = q
-    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
-    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return f"{roll:.9g} {pitch:.9g} {yaw:.9g}"
 
 
 def workpiece_urdfs() -> dict[str, str]:

@@ -14,9 +14,9 @@ robot drift. A 10 N push settles at 10 / 80 = 0.125 m/s.
 
 Stability in rigid contact: the arm's own stiffness K closes a loop whose gain per period is
 ``T K / D``. With the torque-mode arm (~4.5 kN/m, ~500 N m/rad at the wrist) that is 0.45 for
-translation and 0.4 for rotation. The measured notes' 50 N s/m and 3 N m s/rad gave 0.7 and
-1.3 here, plus the filter's lag: a peg pressed into its bore oscillated until the simulation
-blew up. The filter runs at 40 Hz for the same reason (less lag in the loop).
+translation and 0.4 for rotation. Less damping (50 N s/m and 3 N m s/rad give 0.7 and 1.3)
+plus the filter's lag makes a peg pressed into its bore oscillate until the simulation blows
+up; the filter runs at 40 Hz for the same reason (less lag in the loop).
 """
 
 from __future__ import annotations

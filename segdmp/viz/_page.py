@@ -43,7 +43,7 @@ __all__ = [
 ]
 
 MAX_PAGE_BYTES = 1_500_000
-"""Upper bound on a page's size (the issue's 1.5 MB)."""
+"""Upper bound on a page's size, bytes (1.5 MB: a page a course server can hand out freely)."""
 
 _PATH_COLOUR = (0.84, 0.15, 0.16)
 _WORKPIECE_COLOUR = (0.78, 0.6, 0.38)

@@ -31,7 +31,6 @@ A controller is any object with three methods; a *factory* makes one from the
 :class:`ReferenceTrajectory` (``t_s``, ``position_m``, ``quaternion_wxyz``, ``rotation``,
 ``gripper_events``) it is to follow. Register the factory and replay with it::
 
-    import numpy as np
     from segdmp import sim
 
     class Hover:
@@ -52,13 +51,15 @@ A controller is any object with three methods; a *factory* makes one from the
                                gripper_closed=command.gripper_closed)
 
     sim.register_controller("hover", Hover)
-    outcome = sim.replay(demo, controller="hover")  # or: segdmp replay demo.npz --controller hover
+    outcome = sim.replay(demo, controller="hover")
 
 From the command line, put the class and the ``register_controller`` call in one file and run
 ``segdmp replay demo.npz --plugin hover.py --controller hover`` (``--list-controllers`` lists
-the registered names). A command's
-``rotation`` is a rotation matrix (``segdmp.quaternion.to_matrix`` of a ``[w, x, y, z]``
-quaternion); positions are metres in the robot base frame.
+the registered names; ``tests/test_sim_episode.py`` runs such a file). A command's ``rotation``
+is a rotation matrix (``segdmp.quaternion.to_matrix`` of a ``[w, x, y, z]`` quaternion);
+positions are metres in the robot base frame. The tracker presses the gripper at the start of
+a tick, before it is sensed (its ``scheduled_gripper`` method); a command's
+``gripper_closed`` takes effect after the tick was sensed.
 
 Quaternions are ``[w, x, y, z]``; pybullet's ``[x, y, z, w]`` never leaves this package.
 """

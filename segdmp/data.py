@@ -45,8 +45,16 @@ from typing import Any
 import numpy as np
 
 from segdmp._atomic import atomic_write_bytes
+from segdmp._units import check_position_metres
 
-__all__ = ["Demonstration", "Phase", "DemonstrationError", "SCHEMA_VERSION", "SAMPLE_RATE_HZ"]
+__all__ = [
+    "Demonstration",
+    "Phase",
+    "PHASE_COLOURS",
+    "DemonstrationError",
+    "SCHEMA_VERSION",
+    "SAMPLE_RATE_HZ",
+]
 
 SCHEMA_VERSION = 1
 SAMPLE_RATE_HZ = 125.0
@@ -76,6 +84,16 @@ class Phase(enum.IntEnum):
     INSERTION = 4
     RETRACTION = 5
 
+
+PHASE_COLOURS: dict[Phase, tuple[float, float, float]] = {
+    Phase.OTHER: (0.5, 0.5, 0.5),
+    Phase.INITIAL_APPROACH: (0.12, 0.47, 0.71),
+    Phase.PICKUP: (1.0, 0.5, 0.05),
+    Phase.INSERTION_APPROACH: (0.17, 0.63, 0.17),
+    Phase.INSERTION: (0.84, 0.15, 0.16),
+    Phase.RETRACTION: (0.58, 0.4, 0.74),
+}
+"""The colour (RGB, 0-1) of each phase wherever phases are drawn: pages, plots (tab10)."""
 
 _VECTOR_FIELDS: dict[str, tuple[int | None, type]] = {
     # name: (columns or None for 1-D, dtype)
@@ -166,11 +184,7 @@ class Demonstration:
         pos = _as_array(self.position_m, "position_m", where, np.float64)
         _check_shape(pos, (n, 3), "position_m", where)
         _check_finite(pos, "position_m", where)
-        if np.max(np.abs(pos)) > 100.0:
-            raise DemonstrationError(
-                f"{where}: field 'position_m' has values up to {np.max(np.abs(pos)):.1f}; "
-                "positions must be in metres (were millimetres given?)"
-            )
+        check_position_metres(pos, f"{where}: field 'position_m'", DemonstrationError)
         object.__setattr__(self, "position_m", _freeze(pos))
 
         quat = _as_array(self.quaternion_wxyz, "quaternion_wxyz", where, np.float64)

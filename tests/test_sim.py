@@ -7,12 +7,13 @@ import json
 import numpy as np
 import pytest
 
-from segdmp import sim
+from segdmp import quaternion, sim
 from segdmp.data import Demonstration, Phase  # noqa: E402
 from segdmp.dmp import ForceCoupling  # noqa: E402
 from segdmp.sim import _robot  # noqa: E402
 from segdmp.sim._admittance import Admittance, AdmittanceParameters  # noqa: E402
 from segdmp.sim._cell import Cell  # noqa: E402
+from segdmp.sim._config import CellConfig  # noqa: E402
 from segdmp.sim._workpieces import workpiece_urdfs  # noqa: E402
 
 
@@ -38,7 +39,7 @@ def test_unknown_task_is_a_clear_error():
 
 
 def test_forward_kinematics_matches_pybullet():
-    with Cell("usb", sensor=sim.SensorModel.ideal()) as cell:
+    with Cell(CellConfig("usb", sensor=sim.SensorModel.ideal())) as cell:
         rng = np.random.default_rng(3)
         for _ in range(5):
             q = cell.q_home + rng.uniform(-0.4, 0.4, 6)
@@ -48,7 +49,7 @@ def test_forward_kinematics_matches_pybullet():
             np.testing.assert_allclose(p, state[4], atol=1e-7)
             q_pb = np.array([state[5][3], *state[5][:3]])
             q_pb /= np.linalg.norm(q_pb)  # pybullet's is unit to ~1e-8 only
-            q_ours = sim._quat.from_matrix(r)
+            q_ours = quaternion.from_matrix(r)
             assert abs(abs(np.dot(q_pb, q_ours)) - 1.0) < 1e-12
 
 
@@ -62,7 +63,7 @@ def test_ik_reaches_target():
 
 def test_ft_at_rest_reads_tool_weight_then_zero_after_compensation():
     weight = _robot.TOOL_MASS_KG * 9.81
-    with Cell("usb", sensor=sim.SensorModel.ideal()) as cell:
+    with Cell(CellConfig("usb", sensor=sim.SensorModel.ideal())) as cell:
         _, r, _ = _robot.forward_kinematics(cell.joint_state()[0])
         raw = cell.read_wrench(r, compensate=False)
         compensated = cell.read_wrench(r)
@@ -74,7 +75,7 @@ def test_ft_at_rest_reads_tool_weight_then_zero_after_compensation():
 
 
 def test_ft_with_default_noise_averages_to_the_weight():
-    with Cell("usb", seed=5) as cell:
+    with Cell(CellConfig("usb", seed=5)) as cell:
         _, r, _ = _robot.forward_kinematics(cell.joint_state()[0])
         samples = np.array([cell.read_wrench(r, compensate=False) for _ in range(125)])
     assert abs(samples[:, 2].mean() - _robot.TOOL_MASS_KG * 9.81) < 0.05
@@ -115,7 +116,7 @@ def test_teaching_records_a_complete_demonstration(usb_demo):
 def test_human_force_and_ft_agree_in_free_space(usb_demo):
     d = usb_demo
     free = np.flatnonzero(d.phase == Phase.INITIAL_APPROACH)
-    rot = np.array([sim._quat.to_matrix(q) for q in d.quaternion_wxyz[free]])
+    rot = quaternion.to_matrix(d.quaternion_wxyz[free])
     ft_base = np.einsum("nij,nj->ni", rot, d.force_N[free])
     error = np.linalg.norm(ft_base - d.human_force_N[free], axis=1)
     peak = np.max(np.linalg.norm(d.human_force_N[free], axis=1))

@@ -12,10 +12,19 @@ Conventions the build checks (:func:`check_conventions`):
   version defines a stub instead of failing at import time;
 - the code cell right after an exercise cell is its check cell and calls a ``check_...(...)``
   function from :mod:`segdmp.checks`, which reports a stub as "NOT DONE" instead of raising.
+
+Every notebook the tooling writes carries the metadata JupyterLab itself writes when it opens
+the notebook on the kit's kernel (:func:`lab_metadata`): the lab replaces a kernelspec or a
+``language_info`` that differs from its kernel's and marks the notebook modified, so that merely
+opening a notebook would otherwise rewrite it at the next autosave. The staleness check
+(:func:`stale_notebooks`) compares only what the build determines (cell types, sources, tags,
+nbgrader metadata, attachments) and names each difference.
 """
 
 from __future__ import annotations
 
+import copy
+import difflib
 import json
 import re
 from dataclasses import dataclass
@@ -35,6 +44,9 @@ __all__ = [
     "stale_notebooks",
     "check_conventions",
     "exercise_cells",
+    "lab_metadata",
+    "normalise_metadata",
+    "notebook_differences",
 ]
 
 BEGIN_SOLUTION = "### BEGIN SOLUTION"
@@ -80,22 +92,54 @@ def student_version(solution_path: str | Path) -> str:
     body, _ = _exporter().from_filename(str(solution_path))
     # Re-serialise through nbformat so the text is canonical whatever nbconvert's writer did.
     notebook = nbformat.reads(body, as_version=4)
-    _strip_run_metadata(notebook)
+    normalise_metadata(notebook)
     return nbformat.writes(notebook) + "\n"
 
 
-def _strip_run_metadata(notebook: nbformat.NotebookNode) -> None:
-    # Execution timings and widget state change on every run and mean nothing to a reader.
+def lab_metadata() -> dict:
+    """The notebook metadata JupyterLab writes for the kit's kernel on this interpreter.
+
+    JupyterLab copies the running kernel's spec (``name``, ``display_name``, ``language``) into
+    ``metadata.kernelspec`` and the kernel's ``kernel_info`` reply into
+    ``metadata.language_info``; ipykernel states both, so they are taken from it rather than
+    from a kernel started for the purpose. ``language_info.version`` is this interpreter's
+    Python version: on another Python the lab updates it when the notebook opens.
+    """
+    from ipykernel.ipkernel import IPythonKernel
+    from ipykernel.kernelspec import KERNEL_NAME, get_kernel_dict
+
+    spec = get_kernel_dict()
+    return {
+        "kernelspec": {
+            "display_name": spec["display_name"],
+            "language": spec["language"],
+            "name": KERNEL_NAME,
+        },
+        "language_info": copy.deepcopy(IPythonKernel.language_info),
+    }
+
+
+def normalise_metadata(notebook: nbformat.NotebookNode) -> nbformat.NotebookNode:
+    """Give ``notebook`` (in place) the lab's metadata and drop what changes on every run.
+
+    Sets ``kernelspec`` and ``language_info`` to :func:`lab_metadata`; removes the widget state
+    and per-cell execution timings, which change on every run and mean nothing to a reader.
+    Other metadata and every cell's content are kept. Returns the notebook.
+    """
+    notebook.metadata.update(nbformat.from_dict(lab_metadata()))
     notebook.metadata.pop("widgets", None)
     for cell in notebook.cells:
         cell.metadata.pop("execution", None)
+    return notebook
 
 
 def execute_solution(solution_path: str | Path, timeout_s: int = 300) -> None:
     """Run a solution notebook top to bottom and store its outputs in place (atomically).
 
     The kernel starts in the notebook's folder, as nbval and JupyterLab start it. Timings are
-    not recorded, so re-running an unchanged notebook changes only what its cells print.
+    not recorded and the metadata is the lab's (:func:`normalise_metadata`), so re-running an
+    unchanged notebook changes only what its cells print, and opening it in the lab changes
+    nothing.
     """
     from nbclient import NotebookClient
 
@@ -109,7 +153,7 @@ def execute_solution(solution_path: str | Path, timeout_s: int = 300) -> None:
         resources={"metadata": {"path": str(solution_path.parent)}},
     )
     client.execute()
-    _strip_run_metadata(notebook)
+    normalise_metadata(notebook)
     atomic_write_text(solution_path, nbformat.writes(notebook) + "\n")
 
 
@@ -133,27 +177,123 @@ def build_course(solutions_dir: str | Path, notebooks_dir: str | Path) -> list[P
 
 
 def stale_notebooks(solutions_dir: str | Path, notebooks_dir: str | Path) -> list[str]:
-    """Names of student notebooks that are missing, orphaned or differ from a fresh build."""
+    """How ``notebooks_dir`` differs from a fresh build of ``solutions_dir``; empty when current.
+
+    One line per difference, each starting with the student notebook's name: a missing or
+    orphaned notebook, one that cannot be read, and the differences
+    :func:`notebook_differences` finds. Metadata the build does not determine (kernelspec,
+    ``language_info``, cell ids, widget state, collapsed or scrolled outputs) is ignored, so a
+    notebook opened, run and saved in JupyterLab is still current unless its content changed.
+    """
     solutions_dir, notebooks_dir = Path(solutions_dir), Path(notebooks_dir)
     stale = []
     sources = sorted(solutions_dir.glob("*.ipynb"))
     for source in sources:
         target = notebooks_dir / source.name
         if not target.is_file():
-            stale.append(f"{target.name} (missing)")
-        elif _canonical(target.read_text(encoding="utf-8")) != _canonical(student_version(source)):
-            stale.append(f"{target.name} (differs from solutions/{source.name})")
+            stale.append(f"{target.name}: missing")
+            continue
+        try:
+            found = nbformat.read(target, as_version=4)
+        except Exception as err:  # nbformat raises several types for a broken file
+            stale.append(f"{target.name}: not a readable notebook ({err})")
+            continue
+        built = nbformat.reads(student_version(source), as_version=4)
+        stale += [
+            f"{target.name}: {difference}"
+            for difference in notebook_differences(built, found, f"solutions/{source.name}")
+        ]
     names = {s.name for s in sources}
     stale += [
-        f"{p.name} (no solution)"
+        f"{p.name}: no solutions/{p.name} to build it from"
         for p in sorted(notebooks_dir.glob("*.ipynb"))
         if p.name not in names
     ]
     return stale
 
 
-def _canonical(text: str) -> str:
-    return json.dumps(json.loads(text), sort_keys=True)
+def _cell_content(cell: nbformat.NotebookNode) -> tuple:
+    """What the build determines in a cell; everything else is the lab's or the run's."""
+    return (
+        cell.cell_type,
+        cell.source,
+        tuple(cell.metadata.get("tags", ())),
+        json.dumps(cell.metadata.get("nbgrader"), sort_keys=True),
+        json.dumps(cell.get("attachments"), sort_keys=True),
+    )
+
+
+def _quote(text: str, limit: int = 60) -> str:
+    return repr(text if len(text) <= limit else text[: limit - 3] + "...")
+
+
+def _summary(cell: nbformat.NotebookNode) -> str:
+    first = next((line for line in cell.source.splitlines() if line.strip()), "")
+    return f"{cell.cell_type} {_quote(first.strip())}"
+
+
+def _cell_difference(index: int, built, found, origin: str) -> list[str]:
+    where = f"cell {index}"
+    if built.cell_type != found.cell_type:
+        return [f"{where} is {found.cell_type}, the build of {origin} has {built.cell_type}"]
+    found_diff = []
+    if built.source != found.source:
+        ours, theirs = found.source.splitlines(), built.source.splitlines()
+        line = next(
+            (n for n, (a, b) in enumerate(zip(ours, theirs, strict=False)) if a != b),
+            min(len(ours), len(theirs)),
+        )
+        here = _quote(ours[line]) if line < len(ours) else "nothing"
+        there = _quote(theirs[line]) if line < len(theirs) else "nothing"
+        found_diff.append(
+            f"{where} ({found.cell_type}) differs from {origin} at line {line + 1}: "
+            f"{here} here, {there} in the build"
+        )
+    for key in ("tags", "nbgrader"):
+        ours, theirs = found.metadata.get(key), built.metadata.get(key)
+        if json.dumps(ours, sort_keys=True) != json.dumps(theirs, sort_keys=True):
+            found_diff.append(f"{where} {key} {ours!r} here, {theirs!r} in the build of {origin}")
+    if json.dumps(found.get("attachments"), sort_keys=True) != json.dumps(
+        built.get("attachments"), sort_keys=True
+    ):
+        found_diff.append(f"{where} attachments differ from the build of {origin}")
+    return found_diff
+
+
+def notebook_differences(
+    built: nbformat.NotebookNode, found: nbformat.NotebookNode, origin: str = "the solution"
+) -> list[str]:
+    """The differences that matter between a fresh student build and the notebook on disk.
+
+    Cells are aligned by content (:class:`difflib.SequenceMatcher`), so an inserted cell is
+    reported once rather than as every later cell differing. Reported: cells missing on either
+    side, a changed cell type, source (with the first differing line), tags, nbgrader metadata
+    or attachments, and code cells that store outputs (a student version stores none). Cell
+    indices are those of ``found``. ``origin`` names the solution in the messages.
+    """
+    ours = [_cell_content(cell) for cell in found.cells]
+    theirs = [_cell_content(cell) for cell in built.cells]
+    differences = []
+    matcher = difflib.SequenceMatcher(None, theirs, ours, autojunk=False)
+    for tag, i1, i2, j1, j2 in matcher.get_opcodes():
+        if tag == "equal":
+            continue
+        if tag == "replace" and i2 - i1 == j2 - j1:
+            for i, j in zip(range(i1, i2), range(j1, j2), strict=True):
+                differences += _cell_difference(j, built.cells[i], found.cells[j], origin)
+            continue
+        place = f"before cell {j1}" if j1 < len(found.cells) else "at the end"
+        for i in range(i1, i2):
+            differences.append(
+                f"the build of {origin} has a cell ({_summary(built.cells[i])}) that is not "
+                f"here, {place}"
+            )
+        for j in range(j1, j2):
+            differences.append(f"cell {j} ({_summary(found.cells[j])}) is not in {origin}")
+    for j, cell in enumerate(found.cells):
+        if cell.cell_type == "code" and (cell.get("outputs") or cell.get("execution_count")):
+            differences.append(f"cell {j} stores the outputs of a run (a student version has none)")
+    return differences
 
 
 def exercise_cells(notebook: nbformat.NotebookNode) -> list[ExerciseCell]:

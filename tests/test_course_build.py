@@ -14,6 +14,8 @@ from segdmp._course import (
     CourseError,
     build_course,
     check_conventions,
+    lab_metadata,
+    normalise_metadata,
     stale_notebooks,
     student_version,
 )
@@ -59,19 +61,117 @@ def test_staleness_is_detected_when_a_solution_changes(repo_root, tmp_path):
     notebook = nbformat.read(solutions / "01_fixture_speed.ipynb", as_version=4)
     notebook.cells[0].source += "\nA sentence added later."
     nbformat.write(notebook, solutions / "01_fixture_speed.ipynb")
-    assert stale_notebooks(solutions, notebooks) == [
-        "01_fixture_speed.ipynb (differs from solutions/01_fixture_speed.ipynb)"
-    ]
-    # The CLI check fails the same way, and passes again after a build.
+    expected = (
+        "01_fixture_speed.ipynb: cell 0 (markdown) differs from "
+        "solutions/01_fixture_speed.ipynb at line 3: nothing here, "
+        "'A sentence added later.' in the build"
+    )
+    assert stale_notebooks(solutions, notebooks) == [expected]
+    # The CLI check fails the same way, names the difference, and passes again after a build.
     cli = [sys.executable, "-m", "segdmp", "course"]
     paths = ["--solutions", str(solutions), "--notebooks", str(notebooks)]
     result = subprocess.run([*cli, "check", *paths], capture_output=True, text=True)
     assert result.returncode == 1 and "run `make notebooks`" in result.stderr
+    assert expected in result.stderr
     subprocess.run([*cli, "build", *paths], check=True, capture_output=True)
     assert subprocess.run([*cli, "check", *paths], capture_output=True).returncode == 0
 
     (notebooks / "01_fixture_speed.ipynb").unlink()
-    assert stale_notebooks(solutions, notebooks) == ["01_fixture_speed.ipynb (missing)"]
+    assert stale_notebooks(solutions, notebooks) == ["01_fixture_speed.ipynb: missing"]
+    (notebooks / "01_fixture_speed.ipynb").write_text("{not json")
+    (stale,) = stale_notebooks(solutions, notebooks)
+    assert stale.startswith("01_fixture_speed.ipynb: not a readable notebook")
+    (notebooks / "02_orphan.ipynb").write_text("{}")
+    assert stale_notebooks(solutions, notebooks)[-1] == (
+        "02_orphan.ipynb: no solutions/02_orphan.ipynb to build it from"
+    )
+
+
+@pytest.fixture
+def built_course(repo_root, tmp_path):
+    """A solutions/ and a freshly built notebooks/ of the fixture course."""
+    solutions, notebooks = tmp_path / "solutions", tmp_path / "notebooks"
+    shutil.copytree(repo_root / FIXTURE.rsplit("/", 1)[0], solutions)
+    build_course(solutions, notebooks)
+    return solutions, notebooks, notebooks / "01_fixture_speed.ipynb"
+
+
+def test_staleness_ignores_what_the_lab_and_a_run_write(built_course):
+    solutions, notebooks, path = built_course
+    notebook = nbformat.read(path, as_version=4)
+    # What JupyterLab writes on another machine, and what opening, running and saving adds.
+    notebook.metadata.kernelspec.display_name = "Python 3"
+    notebook.metadata.language_info.version = "3.13.1"
+    notebook.metadata["widgets"] = {"application/vnd.jupyter.widget-state+json": {}}
+    for number, cell in enumerate(notebook.cells):
+        cell.id = f"lab-{number}"
+        cell.metadata["collapsed"] = False
+        cell.metadata["jupyter"] = {"source_hidden": False}
+        cell.metadata["execution"] = {"iopub.status.busy": "2026-12-18T03:00:00Z"}
+    nbformat.write(notebook, path)
+    assert stale_notebooks(solutions, notebooks) == []
+
+
+def test_staleness_names_each_real_difference(built_course):
+    solutions, notebooks, path = built_course
+    notebook = nbformat.read(path, as_version=4)
+    code = [i for i, c in enumerate(notebook.cells) if c.cell_type == "code"]
+    notebook.cells[code[0]].outputs = [nbformat.v4.new_output("stream", text="ran\n")]
+    notebook.cells[code[0]].execution_count = 1
+    notebook.cells[code[1]].metadata["tags"] = ["raises-exception"]
+    notebook.cells[2].cell_type = "raw"
+    notebook.cells[2].pop("outputs", None)
+    notebook.cells[2].pop("execution_count", None)
+    # A cell inserted near the top is reported once, not as every later cell differing.
+    notebook.cells.insert(1, nbformat.v4.new_markdown_cell("A note of mine."))
+    nbformat.write(notebook, path)
+    found = {line.split(": ", 1)[1] for line in stale_notebooks(solutions, notebooks)}
+    origin = "solutions/01_fixture_speed.ipynb"
+    assert found == {
+        f"cell 1 (markdown 'A note of mine.') is not in {origin}",
+        f"cell 3 is raw, the build of {origin} has markdown",
+        f"cell {code[1] + 1} tags ['raises-exception'] here, None in the build of {origin}",
+        f"cell {code[0] + 1} stores the outputs of a run (a student version has none)",
+    }
+    # A removed cell is named by its content.
+    notebook = nbformat.read(path, as_version=4)
+    del notebook.cells[-1]
+    build_course(solutions, notebooks)
+    built = nbformat.read(path, as_version=4)
+    last = built.cells[-1]
+    del built.cells[-1]
+    nbformat.write(built, path)
+    (line,) = stale_notebooks(solutions, notebooks)
+    assert f"the build of {origin} has a cell ({last.cell_type} " in line
+    assert line.endswith("that is not here, at the end")
+
+
+def test_notebooks_carry_the_metadata_a_running_kernel_gives_the_lab(repo_root):
+    """The lab copies the kernelspec and the kernel's kernel_info reply into the notebook."""
+    from jupyter_client.kernelspec import KernelSpecManager
+    from jupyter_client.manager import start_new_kernel
+
+    expected = lab_metadata()
+    spec = KernelSpecManager().get_kernel_spec(expected["kernelspec"]["name"])
+    assert spec.display_name == expected["kernelspec"]["display_name"]
+    assert spec.language == expected["kernelspec"]["language"]
+    manager, client = start_new_kernel(kernel_name="python3")
+    try:
+        reply = client.kernel_info(reply=True, timeout=60)
+    finally:
+        client.stop_channels()
+        manager.shutdown_kernel(now=True)
+    assert reply["content"]["language_info"] == expected["language_info"]
+
+    student = nbformat.reads(student_version(repo_root / FIXTURE), as_version=4)
+    assert student.metadata.kernelspec == expected["kernelspec"]
+    assert student.metadata.language_info == expected["language_info"]
+    kernelspec = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    stale = nbformat.v4.new_notebook(metadata={"kernelspec": kernelspec, "widgets": {}})
+    timing = {"execution": {"shell.execute_reply": "2026-12-18T03:00:00Z"}}
+    stale.cells = [nbformat.v4.new_code_cell("1", metadata=timing)]
+    normalise_metadata(stale)
+    assert stale.metadata == expected and stale.cells[0].metadata == {}
 
 
 def test_repository_notebooks_are_current(repo_root):

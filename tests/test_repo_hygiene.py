@@ -41,3 +41,28 @@ def test_student_notebooks_have_no_outputs():
     for path in sorted((REPO_ROOT / "notebooks").glob("*.ipynb")):
         notebook = nbformat.read(path, as_version=4)
         assert all(not c.get("outputs") for c in notebook.cells), path.name
+
+
+COMMITTED = SOLUTIONS + sorted((REPO_ROOT / "notebooks").glob("*.ipynb"))
+
+
+@pytest.mark.parametrize(
+    "path", COMMITTED, ids=[p.relative_to(REPO_ROOT).as_posix() for p in COMMITTED]
+)
+def test_committed_notebooks_carry_the_lab_metadata(path):
+    """Opening a notebook in JupyterLab rewrites a kernelspec or language_info that differs
+    from its kernel's (and autosaves it); committed notebooks carry the lab's already. The
+    Python version is this machine's, so it is not compared."""
+    from segdmp._course import lab_metadata
+
+    expected = lab_metadata()
+    metadata = nbformat.read(path, as_version=4).metadata
+    assert metadata.get("kernelspec") == expected["kernelspec"], (
+        f"{path.name}: kernelspec {metadata.get('kernelspec')}, the lab writes "
+        f"{expected['kernelspec']} (make solutions / make notebooks write it)"
+    )
+    language = dict(metadata.get("language_info", {}))
+    assert language.pop("version", None), f"{path.name}: language_info has no version"
+    del expected["language_info"]["version"]
+    assert language == expected["language_info"], f"{path.name}: language_info {language}"
+    assert "widgets" not in metadata, f"{path.name}: stores widget state"

@@ -29,13 +29,59 @@ _COMMAND_MODULES = (
 )
 
 
+class _CommandListFormatter(argparse.HelpFormatter):
+    """Lists a command group's sub-commands (``course check``) under it, one line each.
+
+    argparse lists only the first level of sub-commands; ``segdmp --help`` should show every
+    command a user can run. The hooks overridden here are argparse's own formatting steps.
+    """
+
+    def __init__(self, prog: str, **kwargs) -> None:
+        # wide enough that "experiment generalization" and its help share a line
+        kwargs.setdefault("max_help_position", 32)
+        super().__init__(prog, **kwargs)
+
+    def add_argument(self, action):
+        super().add_argument(action)
+        if isinstance(action, argparse._SubParsersAction):
+            # argparse measures sub-command names without the indent they are printed at
+            names = [len(sub.metavar or sub.dest) for sub in self._iter_indented_subactions(action)]
+            printed_at = self._current_indent + self._indent_increment
+            self._action_max_length = max(self._action_max_length, max(names) + printed_at)
+
+    def _iter_indented_subactions(self, action):
+        if not isinstance(action, argparse._SubParsersAction):
+            yield from super()._iter_indented_subactions(action)
+            return
+        self._indent()
+        for choice in action._get_subactions():
+            yield choice
+            nested = _sub_commands(action.choices[choice.dest])
+            for sub in nested._get_subactions() if nested is not None else ():
+                yield argparse.Action(
+                    option_strings=[],
+                    dest=f"{choice.dest} {sub.dest}",
+                    metavar=f"{choice.dest} {sub.dest}",
+                    help=sub.help,
+                )
+        self._dedent()
+
+
+def _sub_commands(parser: argparse.ArgumentParser) -> argparse._SubParsersAction | None:
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return action
+    return None
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="segdmp",
         description="Robot learning from demonstration for assembly: the segdmp course kit.",
+        formatter_class=_CommandListFormatter,
     )
     parser.add_argument("--version", action="version", version=f"segdmp {__version__}")
-    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
+    subparsers = parser.add_subparsers(title="commands", dest="command", metavar="COMMAND")
     for module_name in _COMMAND_MODULES:
         importlib.import_module(module_name).register(subparsers)
     return parser

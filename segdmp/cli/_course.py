@@ -1,4 +1,4 @@
-"""``segdmp course``: build the student notebooks and check that they are current."""
+"""``segdmp course``: build the student notebooks, check that they are current, run solutions."""
 
 from __future__ import annotations
 
@@ -6,23 +6,28 @@ import argparse
 import sys
 
 from segdmp._paths import kit_root
+from segdmp.cli._progress import add_progress_arguments, wants_progress
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("course", help="build student notebooks from solutions/")
+    parser = subparsers.add_parser(
+        "course", help="student notebooks from solutions/: build, check, execute"
+    )
     actions = parser.add_subparsers(dest="course_command", metavar="ACTION", required=True)
     for name, helptext in (
-        ("build", "write notebooks/ from solutions/ (nbgrader's ClearSolutions + ClearOutput)"),
-        ("check", "exit 1 when notebooks/ is stale against solutions/"),
+        ("build", "write notebooks/ from solutions/ (exercise solutions stubbed, outputs cleared)"),
+        ("check", "exit 1 and name each difference when notebooks/ is stale against solutions/"),
         ("execute", "re-run solutions/ in place to refresh their stored outputs"),
     ):
-        action = actions.add_parser(name, help=helptext)
+        action = actions.add_parser(name, help=helptext, description=helptext)
         action.add_argument("--solutions", default=str(kit_root() / "solutions"))
         action.add_argument("--notebooks", default=str(kit_root() / "notebooks"))
         action.set_defaults(func=_ACTIONS[name])
-    actions.choices["execute"].add_argument(
+    execute = actions.choices["execute"]
+    execute.add_argument(
         "names", nargs="*", help="solution files, or names in --solutions (default: all of them)"
     )
+    add_progress_arguments(execute)
 
 
 def run_execute(args: argparse.Namespace) -> int:
@@ -44,8 +49,17 @@ def run_execute(args: argparse.Namespace) -> int:
             return 2
         paths.append(path)
     paths = paths or sorted(Path(args.solutions).glob("*.ipynb"))
-    for path in tqdm(paths, desc="executing solutions", unit="notebook"):
+    bar = tqdm(
+        paths,
+        desc="executing solutions",
+        unit="notebook",
+        file=sys.stderr,
+        disable=not wants_progress(args),
+    )
+    for path in bar:
+        bar.set_postfix_str(path.name)
         execute_solution(path)
+        print(f"executed {path.name}")
     return 0
 
 
@@ -62,9 +76,9 @@ def run_check(args: argparse.Namespace) -> int:
 
     stale = stale_notebooks(args.solutions, args.notebooks)
     if stale:
-        print("notebooks/ is stale; run `make notebooks`:", file=sys.stderr)
-        for name in stale:
-            print(f"  {name}", file=sys.stderr)
+        print("notebooks/ is stale; run `make notebooks` (segdmp course build):", file=sys.stderr)
+        for line in stale:
+            print(f"  {line}", file=sys.stderr)
         return 1
     print("notebooks/ is current")
     return 0

@@ -2,8 +2,10 @@
 
 ``write_scene_page(demo, "demo.html")`` writes a self-contained animated page of a
 demonstration (arm, gripper, workpieces, TCP path) that plays without network;
-``show_page("demo.html")`` shows it in a notebook through an iframe; ``plot_signals(demo)``
-draws the nine signals the paper's CNN reads, with phases shaded and gripper events marked.
+``show_scene(demo, "demo")`` writes it beside a notebook, in ``build/``, and shows it in an
+iframe (a stored output says to run the cell); ``show_page(path)`` shows a page already
+written; ``plot_signals(demo)`` draws the nine signals the paper's CNN reads, with phases
+shaded and gripper events marked.
 The forward kinematics here is for drawing only (the simulator has its own).
 """
 
@@ -22,12 +24,12 @@ from segdmp.viz._mesh import (
     read_mesh_file,
     save_mesh_parts,
 )
+from segdmp.viz._notebook import SCENE_FOLDER, ScenePage, show_page, show_scene
 from segdmp.viz._page import (
     MAX_PAGE_BYTES,
     PHASE_COLOURS,
     SceneObject,
     scene_page_html,
-    show_page,
     write_scene_page,
 )
 from segdmp.viz._plot import plot_path_3d
@@ -38,6 +40,9 @@ __all__ = [
     "write_scene_page",
     "scene_page_html",
     "show_page",
+    "show_scene",
+    "ScenePage",
+    "SCENE_FOLDER",
     "SceneObject",
     "MAX_PAGE_BYTES",
     "PHASE_COLOURS",

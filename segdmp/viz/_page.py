@@ -9,7 +9,6 @@ interface). The page embeds the viewer script (~853 kB) and plays without networ
 from __future__ import annotations
 
 import dataclasses
-import html
 import os
 import warnings
 from collections.abc import Iterable, Sequence
@@ -29,7 +28,6 @@ __all__ = [
     "SceneObject",
     "write_scene_page",
     "scene_page_html",
-    "show_page",
     "PHASE_COLOURS",
     "MAX_PAGE_BYTES",
 ]
@@ -782,26 +780,3 @@ def write_scene_page(
         rate = new_rate
     atomic_write_text(path, page)
     return path
-
-
-def show_page(path: str | os.PathLike, width: int = 800, height: int = 500):
-    """An IPython object that shows a page in an iframe, with a link to open it in a tab.
-
-    The page is referenced by its path relative to the working directory (the notebook's
-    folder), never embedded, so the notebook stays small; its text form names only the file.
-    """
-    from IPython.display import HTML
-
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: no such page (write it with write_scene_page)")
-    try:
-        src = Path(os.path.relpath(path.resolve(), Path.cwd())).as_posix()
-    except ValueError:  # another drive on Windows
-        src = path.resolve().as_uri()
-    url = html.escape(src, quote=True)
-    return HTML(
-        f'<iframe src="{url}" width="{int(width)}" height="{int(height)}" '
-        'style="border: 1px solid #ccc"></iframe>'
-        f'<p><a href="{url}" target="_blank">open {html.escape(path.name)} in a new tab</a></p>'
-    )

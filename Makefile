@@ -12,6 +12,8 @@ LOCK := requirements.lock
 # that would take today's setuptools).
 PIP_INSTALL := $(BIN)/python -m pip install --quiet --constraint $(LOCK)
 LAB_PORT ?= 8888
+# Behind a proxy or a hub the lab lives under a prefix, e.g. `make lab LAB_BASE_URL=/user/NAME/`.
+LAB_BASE_URL ?= /
 # Jupyter refuses root without this; CI and containers run as root.
 ROOT_FLAG := $(if $(filter 0,$(shell id -u)),--allow-root)
 # nbgrader is a build tool here (student versions), not a grading server.
@@ -43,7 +45,8 @@ install: $(STAMP)
 ## lab: start JupyterLab on the course (127.0.0.1 only; open the printed URL in your browser)
 lab: $(STAMP)
 	$(BIN)/jupyter lab --no-browser --ip=127.0.0.1 --port=$(LAB_PORT) $(ROOT_FLAG) $(NO_NBGRADER) \
-	  --ServerApp.root_dir="$(CURDIR)" --LabApp.default_url=/lab/tree/notebooks
+	  --ServerApp.base_url=$(LAB_BASE_URL) --ServerApp.root_dir="$(CURDIR)" \
+	  --LabApp.default_url=/lab/tree/notebooks
 
 ## test: everything CI runs (lint, notebook staleness, library tests, nbval on the solutions)
 test: $(STAMP)

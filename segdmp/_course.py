@@ -183,7 +183,8 @@ def stale_notebooks(solutions_dir: str | Path, notebooks_dir: str | Path) -> lis
     orphaned notebook, one that cannot be read, and the differences
     :func:`notebook_differences` finds. Metadata the build does not determine (kernelspec,
     ``language_info``, cell ids, widget state, collapsed or scrolled outputs) is ignored, so a
-    notebook opened, run and saved in JupyterLab is still current unless its content changed.
+    notebook opened and saved in JupyterLab is still current; one saved after a run is reported
+    for the outputs it then stores.
     """
     solutions_dir, notebooks_dir = Path(solutions_dir), Path(notebooks_dir)
     stale = []
@@ -243,12 +244,17 @@ def _cell_difference(index: int, built, found, origin: str) -> list[str]:
             (n for n, (a, b) in enumerate(zip(ours, theirs, strict=False)) if a != b),
             min(len(ours), len(theirs)),
         )
-        here = _quote(ours[line]) if line < len(ours) else "nothing"
-        there = _quote(theirs[line]) if line < len(theirs) else "nothing"
-        found_diff.append(
-            f"{where} ({found.cell_type}) differs from {origin} at line {line + 1}: "
-            f"{here} here, {there} in the build"
-        )
+        if line >= max(len(ours), len(theirs)):  # the same lines, another line ending
+            found_diff.append(
+                f"{where} ({found.cell_type}) differs from {origin} in its last newline"
+            )
+        else:
+            here = _quote(ours[line]) if line < len(ours) else "nothing"
+            there = _quote(theirs[line]) if line < len(theirs) else "nothing"
+            found_diff.append(
+                f"{where} ({found.cell_type}) differs from {origin} at line {line + 1}: "
+                f"{here} here, {there} in the build"
+            )
     for key in ("tags", "nbgrader"):
         ours, theirs = found.metadata.get(key), built.metadata.get(key)
         if json.dumps(ours, sort_keys=True) != json.dumps(theirs, sort_keys=True):

@@ -16,6 +16,7 @@ from segdmp._course import (
     check_conventions,
     lab_metadata,
     normalise_metadata,
+    notebook_differences,
     stale_notebooks,
     student_version,
 )
@@ -144,6 +145,15 @@ def test_staleness_names_each_real_difference(built_course):
     (line,) = stale_notebooks(solutions, notebooks)
     assert f"the build of {origin} has a cell ({last.cell_type} " in line
     assert line.endswith("that is not here, at the end")
+
+
+def test_a_difference_in_the_last_newline_is_named():
+    built = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("x\ny")])
+    found = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("x\ny\n")])
+    assert notebook_differences(built, found) == [
+        "cell 0 (markdown) differs from the solution in its last newline"
+    ]
+    assert notebook_differences(built, built) == []
 
 
 def test_notebooks_carry_the_metadata_a_running_kernel_gives_the_lab(repo_root):

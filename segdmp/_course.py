@@ -23,10 +23,10 @@ nbgrader metadata, attachments) and names each difference.
 
 from __future__ import annotations
 
-import copy
 import difflib
 import json
 import re
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -101,11 +101,12 @@ def lab_metadata() -> dict:
 
     JupyterLab copies the running kernel's spec (``name``, ``display_name``, ``language``) into
     ``metadata.kernelspec`` and the kernel's ``kernel_info`` reply into
-    ``metadata.language_info``; ipykernel states both, so they are taken from it rather than
-    from a kernel started for the purpose. ``language_info.version`` is this interpreter's
+    ``metadata.language_info``. The spec is ipykernel's own; ``language_info`` is what
+    ipykernel's kernel replies (the tests compare it with a running kernel's reply), written
+    out here because importing ipykernel's kernel module would switch ``tqdm.auto`` to its
+    notebook bars for the rest of the process. ``language_info.version`` is this interpreter's
     Python version: on another Python the lab updates it when the notebook opens.
     """
-    from ipykernel.ipkernel import IPythonKernel
     from ipykernel.kernelspec import KERNEL_NAME, get_kernel_dict
 
     spec = get_kernel_dict()
@@ -115,7 +116,15 @@ def lab_metadata() -> dict:
             "language": spec["language"],
             "name": KERNEL_NAME,
         },
-        "language_info": copy.deepcopy(IPythonKernel.language_info),
+        "language_info": {
+            "codemirror_mode": {"name": "ipython", "version": sys.version_info[0]},
+            "file_extension": ".py",
+            "mimetype": "text/x-python",
+            "name": "python",
+            "nbconvert_exporter": "python",
+            "pygments_lexer": "ipython3",
+            "version": sys.version.split()[0],
+        },
     }
 
 

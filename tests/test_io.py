@@ -243,3 +243,80 @@ def test_write_then_read_round_trip(tmp_path, start_time):
     dots = np.abs(np.einsum("ij,ij->i", back.quaternion_wxyz, demo.quaternion_wxyz))
     np.testing.assert_allclose(dots, 1.0, atol=1e-12)
     np.testing.assert_array_equal(back.gripper_command, demo.gripper_command)
+
+
+# -- time stamps and encodings -------------------------------------------------------------------
+
+
+def _stamped(path: Path, stamps: list[str]) -> Path:
+    rows = [f"{s},0.1,0.2,{0.3 + 0.001 * k},0,0,0,1" for k, s in enumerate(stamps)]
+    path.write_text("timestamp,x,y,z,qx,qy,qz,qw\n" + "\n".join(rows) + "\n")
+    return path
+
+
+@pytest.mark.parametrize(
+    ("scale", "kind"),
+    [(1, "epoch_s"), (1_000, "epoch_ms"), (1_000_000, "epoch_us"), (1_000_000_000, "epoch_ns")],
+)
+def test_epoch_stamps_are_converted(tmp_path, scale, kind):
+    # a 12.5 s log at 40 Hz from 2026-01-14 21:12:17 UTC, stamped in s, ms, us or ns
+    start_s = 1_768_425_137
+    if scale == 1:
+        stamps = [f"{start_s + k / 40:.3f}" for k in range(501)]
+    else:
+        stamps = [str(start_s * scale + k * scale // 40) for k in range(501)]
+    demo = read_pose_log(_stamped(tmp_path / "epoch.csv", stamps))
+    assert demo.duration_s == pytest.approx(12.5, abs=1e-9)
+    assert demo.metadata["timestamp_kind"] == kind
+    assert demo.metadata["start_time"] == stamps[0]
+
+
+def test_float_epoch_milliseconds_are_converted(tmp_path):
+    stamps = [f"{1768425137933.0 + 25.0 * k:.1f}" for k in range(501)]
+    assert read_pose_log(_stamped(tmp_path / "f.csv", stamps)).duration_s == pytest.approx(12.5)
+
+
+@pytest.mark.parametrize(
+    ("step", "unit"), [(25, "ms"), (25_000, "us"), (25_000_000, "ns")], ids=["ms", "us", "ns"]
+)
+def test_relative_stamps_in_another_unit_are_refused_with_the_unit_named(tmp_path, step, unit):
+    path = _stamped(tmp_path / "rel.csv", [str(k * step) for k in range(501)])
+    with pytest.raises(DemonstrationError, match=rf"time_unit='{unit}'") as info:
+        read_pose_log(path)
+    assert "no demonstration's time scale" in str(info.value)
+    demo = read_pose_log(path, time_unit=unit)
+    assert demo.duration_s == pytest.approx(12.5)
+    assert demo.metadata["timestamp_kind"] != "seconds"
+
+
+def test_a_day_long_log_is_refused(tmp_path):
+    path = _stamped(tmp_path / "long.csv", ["0", "0.5", "100000"])
+    with pytest.raises(DemonstrationError, match="at most 24 h"):
+        read_pose_log(path)
+
+
+@pytest.mark.parametrize(
+    ("content", "pattern"),
+    [
+        (lambda text: __import__("gzip").compress(text.encode()), "gzip-compressed"),
+        (lambda text: text.encode("utf-16"), "UTF-16"),
+        (lambda text: text.encode("utf-16-le"), "UTF-16"),
+        (lambda text: text.encode("utf-32"), "UTF-32"),
+        (lambda text: b"PK\x03\x04" + bytes(100), "zip archive"),
+        (lambda text: text.replace("0.3", "0.3\xe9").encode("latin-1"), r"byte 0xe9 at line 2"),
+    ],
+    ids=["gzip", "utf16", "utf16-no-bom", "utf32", "zip", "latin1"],
+)
+def test_files_that_are_not_utf8_text_say_what_they_are(tmp_path, content, pattern):
+    text = _stamped(tmp_path / "t.csv", ["0", "0.1", "0.2"]).read_text()
+    path = tmp_path / "bad.csv"
+    path.write_bytes(content(text))
+    with pytest.raises(DemonstrationError, match=pattern) as info:
+        read_pose_log(path)
+    assert str(path) in str(info.value)
+
+
+def test_a_utf8_byte_order_mark_is_accepted(tmp_path):
+    path = _stamped(tmp_path / "bom.csv", ["0", "0.1", "0.2"])
+    path.write_bytes(b"\xef\xbb\xbf" + path.read_bytes())
+    assert read_pose_log(path).n_samples == 3

@@ -13,9 +13,12 @@ and the problem.
 
 Decisions (stated once, here):
 
-- ``timestamp`` holds either wall-clock strings (``2026-01-14 21:12:17.933``, ISO 8601 also with a
-  ``T``) or plain seconds; the first sample becomes t = 0 s and the wall-clock start is kept in the
-  metadata (``start_time``).
+- ``timestamp`` holds wall-clock strings (``2026-01-14 21:12:17.933``, ISO 8601 also with a
+  ``T``), epoch stamps in s, ms, us or ns (converted), or plain seconds; the first sample becomes
+  t = 0 s and the wall-clock or epoch start is kept in the metadata (``start_time``). Stamps in
+  another unit are refused with the unit named (``time_unit="ms"`` reads them); see
+  :func:`segdmp.io.stamps_to_seconds`. The file must be UTF-8 text (a gzip, zip or UTF-16 file is
+  refused with what it is).
 - ``roll``, ``pitch``, ``yaw`` (when present) are **cross-checked** against the quaternion with the
   ROS convention (fixed-axis x-y-z, i.e. ``R = Rz(yaw) Ry(pitch) Rx(roll)``); a row whose two
   orientations differ by more than ``rpy_tolerance_deg`` is an error (``check_rpy=False`` skips
@@ -39,14 +42,23 @@ from pathlib import Path
 import numpy as np
 
 from segdmp.data import Demonstration, DemonstrationError
+from segdmp.io._text import numeric_column, read_csv_table, stamps_to_seconds
 
-__all__ = ["read_pose_log", "write_pose_log", "PoseLogWarning", "POSE_LOG_COLUMNS"]
+__all__ = [
+    "read_pose_log",
+    "write_pose_log",
+    "PoseLogWarning",
+    "POSE_LOG_COLUMNS",
+    "MAX_POSITION_M",
+    "unit_continuous_quaternions",
+]
 
 POSE_LOG_COLUMNS = ("timestamp", "x", "y", "z", "qx", "qy", "qz", "qw")
 """The columns every pose log must have."""
 
-# A UR5 reaches 0.85 m; no arm in the course reaches 10 m, but millimetre logs easily exceed it.
-_MAX_POSITION_M = 10.0
+MAX_POSITION_M = 10.0
+"""Positions beyond this, metres, are refused as millimetres: no arm reaches 10 m (a UR5 0.85 m),
+while a millimetre log of any arm exceeds it."""
 _OPTIONAL_COLUMNS = ("roll", "pitch", "yaw", "logging_active", "gripper_command")
 
 
@@ -60,6 +72,7 @@ def read_pose_log(
     check_rpy: bool = True,
     rpy_tolerance_deg: float = 1.0,
     quaternion_tolerance: float = 1e-2,
+    time_unit: str = "auto",
 ) -> Demonstration:
     """Read a CSV pose log into a Demonstration (time from 0 s, metres, ``[w, x, y, z]``).
 
@@ -76,6 +89,8 @@ def read_pose_log(
     quaternion_tolerance : float
         Quaternions with ``|norm - 1| <= quaternion_tolerance`` are normalised (with a warning);
         larger deviations are an error (the file is not holding unit quaternions).
+    time_unit : {"auto", "s", "ms", "us", "ns"}
+        Unit of numeric stamps (``"auto"``: epoch stamps are recognised, others are seconds).
 
     Returns
     -------
@@ -86,37 +101,25 @@ def read_pose_log(
     Raises
     ------
     DemonstrationError
-        Missing file or column, a non-numeric or empty cell, NaN, unsorted or repeated
-        timestamps, positions that look like millimetres, quaternions far from unit norm, or an
-        RPY that disagrees with the quaternion. The message names the file, column and line
-        (line 1 is the header).
+        Missing file or column, a file that is not UTF-8 text, a non-numeric or empty cell,
+        NaN, unsorted or repeated timestamps, stamps whose time scale no demonstration has,
+        positions that look like millimetres, quaternions far from unit norm, or an RPY that
+        disagrees with the quaternion. The message names the file, column and line (line 1 is
+        the header).
     """
-    import pandas as pd
-
     path = Path(path)
     where = str(path)
-    if not path.is_file():
-        raise DemonstrationError(f"{where}: no such pose log")
-    _check_field_counts(path)
-    try:
-        table = pd.read_csv(path, dtype=str, keep_default_na=False, skipinitialspace=True)
-    except pd.errors.EmptyDataError as err:
-        raise DemonstrationError(f"{where}: the file is empty (no header line)") from err
-    except (pd.errors.ParserError, UnicodeDecodeError) as err:
-        raise DemonstrationError(f"{where}: not a readable CSV file ({err})") from err
-    table.columns = [str(c).strip() for c in table.columns]
+    table, lines = read_csv_table(path, "pose log")
     missing = [c for c in POSE_LOG_COLUMNS if c not in table.columns]
     if missing:
         raise DemonstrationError(
             f"{where}: missing column(s) {missing}; a pose log needs {list(POSE_LOG_COLUMNS)} "
             f"(found {list(table.columns)})"
         )
-    # File line of each row: the header is line 1, so data row k (0-based) is line k + 2.
-    lines = np.arange(len(table)) + 2
     metadata: dict = {"format": "pose_log_csv", "source_file": path.name}
 
     if "logging_active" in table.columns:
-        active = _numeric_column(table, "logging_active", lines, where)
+        active = numeric_column(table, "logging_active", lines, where)
         if not np.all(np.isin(active, (0.0, 1.0))):
             k = int(np.flatnonzero(~np.isin(active, (0.0, 1.0)))[0])
             raise DemonstrationError(
@@ -129,35 +132,26 @@ def read_pose_log(
     if len(table) < 2:
         raise DemonstrationError(f"{where}: needs at least 2 logged rows, found {len(table)}")
 
-    t_s, timestamp_kind, start_time = _parse_timestamps(table["timestamp"], lines, where)
+    t_s, timestamp_kind, start_time = stamps_to_seconds(table["timestamp"], lines, where, time_unit)
     metadata["timestamp_kind"] = timestamp_kind
     if start_time is not None:
         metadata["start_time"] = start_time
-    dt = np.diff(t_s)
-    if np.any(dt <= 0):
-        k = int(np.flatnonzero(dt <= 0)[0])
-        kind = "repeated" if dt[k] == 0 else "unsorted (time goes backwards)"
-        raise DemonstrationError(
-            f"{where}: column 'timestamp', lines {lines[k]} and {lines[k + 1]}: {kind} timestamps "
-            f"({table['timestamp'][k]!r}, {table['timestamp'][k + 1]!r}); times must strictly "
-            "increase"
-        )
 
-    position_m = np.column_stack([_numeric_column(table, c, lines, where) for c in "xyz"])
+    position_m = np.column_stack([numeric_column(table, c, lines, where) for c in "xyz"])
     worst = float(np.max(np.abs(position_m)))
-    if worst > _MAX_POSITION_M:
+    if worst > MAX_POSITION_M:
         k = int(np.argmax(np.max(np.abs(position_m), axis=1)))
         raise DemonstrationError(
             f"{where}: columns 'x', 'y', 'z', line {lines[k]}: position {worst:.1f} is beyond any "
-            f"arm's reach in metres (> {_MAX_POSITION_M:g} m); was the log written in "
+            f"arm's reach in metres (> {MAX_POSITION_M:g} m); was the log written in "
             "millimetres? Divide by 1000."
         )
 
     quat_xyzw = np.column_stack(
-        [_numeric_column(table, c, lines, where) for c in POSE_LOG_COLUMNS[4:]]
+        [numeric_column(table, c, lines, where) for c in POSE_LOG_COLUMNS[4:]]
     )
     quaternion_wxyz = quat_xyzw[:, [3, 0, 1, 2]]
-    quaternion_wxyz, corrections = _unit_continuous_quaternions(
+    quaternion_wxyz, corrections = unit_continuous_quaternions(
         quaternion_wxyz, lines, where, quaternion_tolerance
     )
     metadata.update(corrections)
@@ -165,14 +159,14 @@ def read_pose_log(
     if all(c in table.columns for c in ("roll", "pitch", "yaw")):
         if check_rpy:
             rpy = np.column_stack(
-                [_numeric_column(table, c, lines, where) for c in ("roll", "pitch", "yaw")]
+                [numeric_column(table, c, lines, where) for c in ("roll", "pitch", "yaw")]
             )
             _check_rpy(rpy, quaternion_wxyz, lines, where, rpy_tolerance_deg)
         metadata["rpy"] = "cross-checked" if check_rpy else "ignored"
 
     gripper = None
     if "gripper_command" in table.columns:
-        values = _numeric_column(table, "gripper_command", lines, where)
+        values = numeric_column(table, "gripper_command", lines, where)
         bad = ~np.isin(values, (0.0, 1.0))
         if np.any(bad):
             k = int(np.flatnonzero(bad)[0])
@@ -254,73 +248,14 @@ def write_pose_log(
     return path
 
 
-def _check_field_counts(path: Path) -> None:
-    """Every data line has as many fields as the header (pandas would pad short rows)."""
-    import csv
-
-    with open(path, newline="", encoding="utf-8", errors="replace") as handle:
-        reader = csv.reader(handle)
-        header = next(reader, [])
-        for row in reader:
-            if row and len(row) != len(header):
-                raise DemonstrationError(
-                    f"{path}: line {reader.line_num} has {len(row)} fields, the header has "
-                    f"{len(header)}"
-                )
-
-
-def _numeric_column(table, column: str, lines: np.ndarray, where: str) -> np.ndarray:
-    """A column as float64; the first empty, non-numeric or NaN cell is an error."""
-    import pandas as pd
-
-    text = table[column].astype(str).str.strip()
-    values = pd.to_numeric(text, errors="coerce").to_numpy(dtype=np.float64)
-    bad = ~np.isfinite(values)
-    if np.any(bad):
-        k = int(np.flatnonzero(bad)[0])
-        cell = text.iloc[k]
-        if cell == "":
-            problem = "empty cell"
-        elif cell.lower() in ("nan", "+nan", "-nan", "inf", "+inf", "-inf", "infinity"):
-            problem = f"{cell!r} (NaN or infinity) is not a usable value"
-        else:
-            problem = f"{cell!r} is not a number"
-        raise DemonstrationError(f"{where}: column {column!r}, line {lines[k]}: {problem}")
-    return values
-
-
-def _parse_timestamps(column, lines: np.ndarray, where: str) -> tuple[np.ndarray, str, str | None]:
-    """Seconds from the first row, the kind of timestamp, and the wall-clock start (if any)."""
-    import pandas as pd
-
-    text = column.astype(str).str.strip()
-    as_seconds = pd.to_numeric(text, errors="coerce").to_numpy(dtype=np.float64)
-    if np.isfinite(as_seconds[0]):  # the first stamp decides: seconds or wall-clock strings
-        bad = ~np.isfinite(as_seconds)
-        if np.any(bad):
-            k = int(np.flatnonzero(bad)[0])
-            raise DemonstrationError(
-                f"{where}: column 'timestamp', line {lines[k]}: {text.iloc[k]!r} is not a time "
-                "in seconds (the file's first timestamp is in seconds)"
-            )
-        return as_seconds - as_seconds[0], "seconds", None
-    stamps = pd.to_datetime(text, format="ISO8601", errors="coerce")
-    bad = stamps.isna().to_numpy()
-    if np.any(bad):
-        k = int(np.flatnonzero(bad)[0])
-        raise DemonstrationError(
-            f"{where}: column 'timestamp', line {lines[k]}: {text.iloc[k]!r} is neither seconds "
-            "nor a date-time like '2026-01-14 21:12:17.933'"
-        )
-    # Integer nanoseconds keep millisecond stamps exact; float seconds only after the difference.
-    ns = stamps.to_numpy(dtype="datetime64[ns]").astype(np.int64)
-    return (ns - ns[0]) / 1e9, "wall_clock", text.iloc[0]
-
-
-def _unit_continuous_quaternions(
+def unit_continuous_quaternions(
     quat: np.ndarray, lines: np.ndarray, where: str, tolerance: float
 ) -> tuple[np.ndarray, dict]:
-    """Normalise near-unit quaternions (refusing far ones) and make their signs continuous."""
+    """Normalise near-unit ``[w, x, y, z]`` rows (refusing far ones); make their signs continuous.
+
+    Returns the quaternions and the corrections made (for the metadata); warns with a
+    :class:`PoseLogWarning` when any was normalised.
+    """
     norm = np.linalg.norm(quat, axis=1)
     deviation = np.abs(norm - 1.0)
     if np.any(deviation > tolerance):
@@ -341,14 +276,14 @@ def _unit_continuous_quaternions(
             stacklevel=3,
         )
         corrections["quaternions_normalised"] = int(np.count_nonzero(needs))
+    from segdmp.quaternion import make_continuous
+
     quat = quat / norm[:, None]
-    # q and -q are one rotation; flip so consecutive samples lie in the same hemisphere.
-    same = np.einsum("ij,ij->i", quat[1:], quat[:-1]) >= 0.0
-    sign = np.concatenate([[1.0], np.cumprod(np.where(same, 1.0, -1.0))])
-    flips = int(np.count_nonzero(~same))
+    # q and -q are one rotation: a logger may flip between them
+    flips = int(np.count_nonzero(np.einsum("ij,ij->i", quat[1:], quat[:-1]) < 0.0))
     if flips:
         corrections["quaternion_sign_flips_removed"] = flips
-    return quat * sign[:, None], corrections
+    return make_continuous(quat), corrections
 
 
 def _check_rpy(

@@ -16,6 +16,25 @@ COMPARE_KEYS = frozenset(
 """``segdmp compare DIR --json``."""
 
 CNN_EVALUATE_KEYS = frozenset(
-    {"recall", "precision", "tp", "fp", "fn", "iou_recall", "start_error_s", "end_error_s"}
+    {
+        "recall",
+        "precision",
+        "tp",
+        "fp",
+        "fn",
+        "iou_recall",
+        "iou_precision",
+        "iou_recall_ci",
+        "iou_precision_ci",
+        "start_error_s",
+        "end_error_s",
+        "median_start_error_s",
+        "p90_start_error_s",
+        "p90_end_error_s",
+        "by_task",
+        "by_negative_kind",
+        "headline",
+        "detectors",
+    }
 )
 """``segdmp cnn evaluate --json``."""

@@ -1,10 +1,9 @@
-"""The CNN: eq. 15 windows, the network, the exact whole-demo pass, merging, scoring, baseline."""
+"""The CNN: eq. 15 windows, the network, the whole-demo pass, merging and confidence."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-import scipy.stats
 import torch
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -139,6 +138,32 @@ def test_merge_rule():
     assert merged.tolist() == [[100, 200], [505, 595]]  # medians; the lone window is dropped
     assert cnn.merge_window_segments(windows, min_windows=1).tolist()[-1] == [900, 950]
     assert cnn.merge_window_segments(np.zeros((0, 2))).shape == (0, 2)
+    # a chain of overlaps is one insertion even where its first and last windows do not meet
+    chain = cnn.merge_window_segments([[0, 100], [90, 200], [190, 300]], min_windows=1)
+    assert chain.tolist() == [[90, 200]]
+
+
+def _merge_by_loop(seg: np.ndarray, min_windows: int) -> np.ndarray:
+    """The merge rule as the module docstring words it, one segment at a time."""
+    if len(seg) == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    seg = seg[np.lexsort((seg[:, 1], seg[:, 0]))]
+    groups, group, end = [], [seg[0]], seg[0, 1]
+    for row in seg[1:]:
+        if row[0] < end:
+            group.append(row)
+            end = max(end, row[1])
+        else:
+            groups.append(group)
+            group, end = [row], row[1]
+    groups.append(group)
+    out = []
+    for g in groups:
+        if len(g) >= min_windows:
+            g = np.asarray(g)
+            start, stop = int(np.median(g[:, 0])), int(np.median(g[:, 1]))
+            out.append((start, max(stop, start + 1)))
+    return np.asarray(out, dtype=np.int64).reshape(-1, 2)
 
 
 @settings(deadline=None, max_examples=50)
@@ -151,6 +176,7 @@ def test_merge_rule():
 )
 def test_merge_property(windows, min_windows):
     merged = cnn.merge_window_segments(np.array(windows).reshape(-1, 2), min_windows)
+    assert np.array_equal(merged, _merge_by_loop(np.array(windows).reshape(-1, 2), min_windows))
     assert np.all(merged[:, 1] > merged[:, 0])
     assert len(merged) <= len(windows) // min_windows
     if len(windows) and min_windows == 1:
@@ -178,69 +204,55 @@ def test_bad_signals_are_refused():
         cnn.detect_insertions(model, demo)
 
 
-# -- evaluation ----------------------------------------------------------------------------------
+def test_detection_confidence_and_window_counts():
+    starts = np.arange(0, 400, 10)
+    p = np.where((starts >= 100) & (starts < 200), 0.99, 0.2)
+    location = np.tile([0.5, 0.6], (len(starts), 1))
+    detection = cnn.detection_from_outputs(starts, p, location, 2000, 1000)
+    assert detection.window_counts.tolist() == [10]
+    start, end = detection.segments[0]
+    # every window covering >= 70 % of the insertion counts, confident or not
+    coverage = cnn.insertion_coverage(starts, [[start, end]])[:, 0]
+    assert detection.confidence[0] == pytest.approx(p[coverage >= 0.7].mean())
+    assert 0.2 < detection.confidence[0] < 0.99
+    nothing = cnn.detection_from_outputs(starts, np.zeros(len(starts)), location, 2000, 1000)
+    assert nothing.segments.shape == (0, 2) and nothing.confidence.shape == (0,)
+    with pytest.raises(ValueError, match="disagree in length"):
+        cnn.detection_from_outputs(starts, p[:-1], location, 2000, 1000)
+    with pytest.raises(ValueError, match="threshold"):
+        cnn.detection_from_outputs(starts, p, location, 2000, 1000, threshold=1.0)
+    with pytest.raises(ValueError, match="min_windows"):
+        cnn.detection_from_outputs(starts, p, location, 2000, 1000, min_windows=0)
 
 
-def test_paper_rule_is_strictly_more_than_half():
-    true = [np.array([[100, 200]])]
-    half = cnn.score_detections([np.array([[150, 260]])], true)  # covers exactly 50 %
-    assert (half.tp, half.fp, half.fn) == (0, 1, 1)
-    more = cnn.score_detections([np.array([[149, 260]])], true)
-    assert (more.tp, more.fp, more.fn) == (1, 0, 0)
-    assert more.iou_tp == 0  # IoU = 51 / 111 < 0.5
-    assert more.start_error_s == pytest.approx(49 / 125)
-    assert more.end_error_s == pytest.approx(60 / 125)
+def test_inference_runs_on_one_thread_and_restores_the_setting():
+    model = _randomised(cnn.InsertionCNN((4, 4, 4), head_filters=2))
+    signals = np.random.default_rng(0).normal(0, 1, (1500, 9)).astype(np.float32)
+    before = torch.get_num_threads()
+    seen = []
+    original = model.scan
+
+    def spy(*args, **kwargs):
+        seen.append(torch.get_num_threads())
+        return original(*args, **kwargs)
+
+    model.scan = spy
+    reference = cnn.window_outputs(model, signals)
+    torch.set_num_threads(2)
+    try:
+        again = cnn.window_outputs(model, signals)
+        assert torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(before)
+    assert seen == [1, 1]
+    for a, b in zip(reference, again, strict=True):
+        assert np.array_equal(a, b)
 
 
-def test_matching_is_one_to_one():
-    scores = cnn.score_detections(
-        [np.array([[100, 200], [120, 190]]), np.zeros((0, 2)), np.array([[0, 10]])],
-        [np.array([[100, 200]]), np.array([[5, 50]]), np.zeros((0, 2))],
-    )
-    assert (scores.tp, scores.fp, scores.fn) == (1, 2, 1)
-    assert scores.recall == pytest.approx(0.5) and scores.precision == pytest.approx(1 / 3)
-    table = scores.table("CNN")
-    assert "actual +" in table and "recall" in table
-
-
-@pytest.mark.parametrize("k, n", [(55, 58), (55, 62), (0, 10), (10, 10), (3, 7)])
-def test_wilson_interval_matches_scipy(k, n):
-    ref = scipy.stats.binomtest(k, n).proportion_ci(0.95, method="wilson")
-    assert cnn.wilson_interval(k, n) == pytest.approx((ref.low, ref.high), abs=1e-9)
-
-
-def test_paper_table_i_intervals():
-    # Table I of the paper: 55 of 58 found, 55 of 62 detections correct
-    assert cnn.wilson_interval(55, 58) == pytest.approx((0.859, 0.982), abs=1e-3)
-    assert np.isnan(cnn.wilson_interval(0, 0)[0])
-    with pytest.raises(ValueError):
-        cnn.wilson_interval(5, 3)
-
-
-def test_scoring_rejects_bad_input():
-    with pytest.raises(ValueError, match="2 demonstrations but truth has 1"):
-        cnn.score_detections([np.zeros((0, 2))] * 2, [np.zeros((0, 2))])
-    with pytest.raises(ValueError, match="end > start"):
-        cnn.score_detections([np.array([[5, 5]])], [np.zeros((0, 2))])
-
-
-# -- the threshold baseline ----------------------------------------------------------------------
-
-
-def test_hysteresis_by_hand():
-    signal = np.array([0, 5, 11, 7, 4, 6, 2, 0, 12, 12, 1], dtype=float)
-    assert cnn.hysteresis_segments(signal, on=10, off=3).tolist() == [[2, 6], [8, 10]]
-    assert cnn.hysteresis_segments(np.zeros(5), 1, 0.5).shape == (0, 2)
-    with pytest.raises(ValueError, match="off < on"):
-        cnn.hysteresis_segments(signal, on=3, off=3)
-
-
-def test_baseline_fit_and_detect():
-    demos = [synthetic_teach(t, seed=s) for s in range(3) for t in ("usb", "pipe", "put-down")]
-    detector = cnn.fit_force_threshold(demos)
-    assert detector.off_N < detector.on_N
-    truth = [d.insertion_intervals for d in demos]
-    fitted = cnn.score_detections([detector.detect(d) for d in demos], truth)
-    naive = cnn.ForceThresholdDetector(on_N=100.0, off_N=50.0)
-    blind = cnn.score_detections([naive.detect(d) for d in demos], truth)
-    assert blind.tp == 0 and fitted.tp > 0
+def test_cnn_detector_interface():
+    model = _randomised(cnn.InsertionCNN((4, 4, 4), head_filters=2))
+    detector = cnn.CNNDetector(model, threshold=0.0, min_windows=1)
+    assert isinstance(detector, cnn.Detector)
+    demo = synthetic_teach("usb", seed=2)
+    assert np.array_equal(detector.detect(demo), detector.detection(demo).segments)
+    assert detector.settings()["architecture"]["head_filters"] == 2

@@ -1,10 +1,10 @@
 """The shipped CNN weights on the shipped test split: Table I, measured here.
 
 The weights were trained with ``segdmp cnn train --dataset insertion-v1 --seed 0 --threads 1``
-on the published train split (17.2 min on one core). At the paper's criterion
-(|predicted and true| / |true| > 0.5) they score recall 0.976 and precision 0.976 on the 58 test
-demonstrations (the paper: 0.947 / 0.887). These tests hold the weights to the kit's targets,
-recall >= 0.95 and precision >= 0.90, and to the metrics stored beside them.
+on the published train split. These tests hold them to the kit's targets under the paper's
+rule (|predicted and true| / |true| > 0.5: recall >= 0.95, precision >= 0.90; the paper reached
+0.947 / 0.887 on its 58 test demonstrations), to the counts stored beside them, and check that
+``segdmp cnn evaluate`` reports the same numbers with the baselines beside them.
 """
 
 from __future__ import annotations
@@ -18,7 +18,13 @@ import pytest
 from _cli_outputs import CNN_EVALUATE_KEYS
 
 from segdmp._paths import datasets_dir
-from segdmp.cnn import default_weights_path, detect_insertions, load_detector, score_detections
+from segdmp.cnn import (
+    default_weights_path,
+    detect_insertions,
+    load_detector,
+    score_detections,
+    window_outputs,
+)
 from segdmp.datasets import load, read_manifest
 
 
@@ -61,6 +67,21 @@ def test_table_one_on_the_test_split(shipped, test_scores):
     assert test_scores.precision >= 0.90, test_scores.table()
 
 
+def test_whole_demo_pass_equals_window_by_window_with_the_shipped_weights(shipped):
+    model, _ = shipped
+    demos = list(load("insertion-v1", split="test"))
+    longest = max(demos, key=lambda d: d.n_samples)
+    signals = longest.cnn_signals().astype(np.float32)
+    starts, p_whole, loc_whole = window_outputs(model, signals, whole_demo=True)
+    starts_w, p_win, loc_win = window_outputs(model, signals, whole_demo=False)
+    assert np.array_equal(starts, starts_w)
+    assert np.max(np.abs(p_whole - p_win)) < 1e-5
+    assert np.max(np.abs(loc_whole - loc_win)) < 1e-5
+    fast = detect_insertions(model, longest)
+    slow = detect_insertions(model, longest, whole_demo=False)
+    assert np.array_equal(fast.segments, slow.segments)
+
+
 def test_evaluate_command_prints_the_same_scores(test_scores):
     result = subprocess.run(
         [
@@ -88,3 +109,8 @@ def test_evaluate_command_prints_the_same_scores(test_scores):
         test_scores.fp,
         test_scores.fn,
     )
+    assert (printed["iou_tp"], printed["iou_fp"]) == (test_scores.iou_tp, test_scores.iou_fp)
+    assert len(printed["detectors"]) == 4  # the CNN and three baselines, scored alike
+    for scores in printed["detectors"].values():
+        assert scores["n_true"] == test_scores.n_true == 42
+    assert printed["baselines_fitted_on"]["split"] == "val"

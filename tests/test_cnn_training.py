@@ -110,12 +110,17 @@ _SCORES = dict(
     iou_fn=0,
     iou_recall=0.0,
     iou_precision=0.0,
+    iou_recall_ci=(0.0, 0.0),
+    iou_precision_ci=(0.0, 0.0),
     start_error_s=0.0,
     end_error_s=0.0,
     median_start_error_s=0.0,
     median_end_error_s=0.0,
+    p90_start_error_s=0.0,
+    p90_end_error_s=0.0,
     n_demonstrations=1,
     n_true=1,
+    n_predicted=1,
 )
 
 
@@ -169,9 +174,16 @@ def tiny_model():
 
 
 def test_weights_round_trip(tmp_path, tiny_model):
-    path = cnn.save_detector(tmp_path / "w.pt", tiny_model, {"seed": 0, "score": np.float64(0.5)})
+    path = cnn.save_detector(
+        tmp_path / "w.pt",
+        tiny_model,
+        {"seed": 0, "score": np.float64(0.5)},
+        provenance={"python": "3.11"},
+        command=["segdmp", "cnn", "train"],
+    )
     model, meta = cnn.load_detector(path)
     assert meta["info"] == {"seed": 0, "score": 0.5}
+    assert meta["provenance"] == {"python": "3.11"} and meta["command"][1] == "cnn"
     assert meta["normalisation"]["std"] == pytest.approx(list(range(1, 10)))
     x = torch.randn(2, 1000, 9)
     with torch.no_grad():
@@ -181,27 +193,42 @@ def test_weights_round_trip(tmp_path, tiny_model):
     assert full.stat().st_size < cnn.MAX_WEIGHTS_BYTES
 
 
+def test_saving_never_replaces_a_file_unless_asked(tmp_path, tiny_model):
+    path = cnn.save_detector(tmp_path / "w.pt", tiny_model)
+    before = path.read_bytes()
+    with pytest.raises(cnn.WeightsError, match="exists; pass overwrite=True"):
+        cnn.save_detector(path, cnn.InsertionCNN((4, 8, 8), head_filters=4))
+    assert path.read_bytes() == before
+    cnn.save_detector(path, tiny_model, overwrite=True)
+
+
+def _resave(path, state, meta_path):
+    """Write a state dict as the .pt and recompute the JSON's sha256 (a careful forger)."""
+    torch.save(state, path)
+    meta = json.loads(meta_path.read_text())
+    meta["weights_sha256"] = ds.file_sha256(path)
+    meta_path.write_text(json.dumps(meta))
+
+
 def test_weights_errors_name_the_file(tmp_path, tiny_model):
     with pytest.raises(cnn.WeightsError, match="no such weights file"):
         cnn.load_detector(tmp_path / "none.pt")
     path = cnn.save_detector(tmp_path / "w.pt", tiny_model)
     meta_path = tmp_path / "w.json"
-    meta = json.loads(meta_path.read_text())
-    # a pickle that is not a tensor state dict is refused by weights_only=True
-    torch.save({"payload": object.__new__(_NotATensor)}, path)
-    meta["weights_sha256"] = ds.file_sha256(path)
-    meta_path.write_text(json.dumps(meta))
-    with pytest.raises(cnn.WeightsError, match="not a loadable tensor state dict"):
+    # a pickle that is not a tensor state dict is refused, with the kit's message, not torch's
+    _resave(path, {"payload": object.__new__(_NotATensor)}, meta_path)
+    with pytest.raises(cnn.WeightsError, match="never unpickles") as info:
         cnn.load_detector(path)
-    cnn.save_detector(path, tiny_model)
+    assert "weights_only" not in str(info.value)
+    cnn.save_detector(path, tiny_model, overwrite=True)
     path.write_bytes(path.read_bytes() + b"\0")
     with pytest.raises(cnn.WeightsError, match="sha256 differs"):
         cnn.load_detector(path)
-    cnn.save_detector(path, tiny_model)
+    cnn.save_detector(path, tiny_model, overwrite=True)
     meta = json.loads(meta_path.read_text())
     meta["architecture"]["head_filters"] = 5
     meta_path.write_text(json.dumps(meta))
-    with pytest.raises(cnn.WeightsError, match="does not fit the architecture"):
+    with pytest.raises(cnn.WeightsError, match="the architecture needs"):
         cnn.load_detector(path)
     meta_path.unlink()
     with pytest.raises(cnn.WeightsError, match="w.json: the JSON beside the weights is missing"):
@@ -210,53 +237,201 @@ def test_weights_errors_name_the_file(tmp_path, tiny_model):
         cnn.save_detector(tmp_path / "w.pth", tiny_model)
 
 
+@pytest.mark.parametrize(
+    "damage, pattern",
+    [
+        (lambda s: s["classifier.weight"].fill_(float("nan")), "NaN or infinity"),
+        (lambda s: s["trunk.0.convs.0.bias"].fill_(float("inf")), "NaN or infinity"),
+        (lambda s: s["localiser.bias"].fill_(3e12), "beyond"),
+        (lambda s: s["trunk.1.convs.1.running_var"].fill_(-1.0), "variance"),
+        (lambda s: s.__setitem__("classifier.weight", torch.zeros(2, 3)), "architecture needs"),
+        (lambda s: s.pop("localiser.bias"), "missing"),
+        (lambda s: s.__setitem__("extra", torch.zeros(1)), "unexpected"),
+        (lambda s: s.__setitem__("localiser.bias", s["localiser.bias"].double()), "float64"),
+    ],
+    ids=["nan", "inf", "huge", "variance", "shape", "missing", "extra", "dtype"],
+)
+def test_tensors_that_do_not_fit_are_refused_even_with_a_recomputed_checksum(
+    tmp_path, tiny_model, damage, pattern
+):
+    path = cnn.save_detector(tmp_path / "w.pt", tiny_model)
+    state = {k: v.clone() for k, v in tiny_model.state_dict().items()}
+    damage(state)
+    _resave(path, state, tmp_path / "w.json")
+    with pytest.raises(cnn.WeightsError, match=pattern) as info:
+        cnn.load_detector(path)
+    assert "w.pt" in str(info.value)
+
+
+def test_non_finite_weights_are_not_saved(tmp_path, tiny_model):
+    with torch.no_grad():
+        tiny_model.classifier.weight[0, 0] = float("nan")
+    with pytest.raises(cnn.WeightsError, match="NaN or infinity; not saved"):
+        cnn.save_detector(tmp_path / "w.pt", tiny_model)
+    assert not (tmp_path / "w.pt").exists() and not (tmp_path / "w.json").exists()
+
+
+@pytest.mark.parametrize(
+    "edit, pattern",
+    [
+        (lambda m: m.__setitem__("baseline", {}), r"unknown key\(s\) \['baseline'\]"),
+        (lambda m: m["architecture"].__setitem__("dropout", 0.1), "exactly the keys"),
+        (lambda m: m.pop("normalisation"), r"missing key\(s\) \['normalisation'\]"),
+        (lambda m: m["normalisation"].__setitem__("std", [0.0] * 9), "must be > 0"),
+        (lambda m: m.__setitem__("signals", ["Fx"] * 9), "this kit feeds"),
+        (lambda m: m["architecture"].__setitem__("window", "1000"), "positive"),
+        (lambda m: m.__setitem__("format", "other/2"), "expected"),
+    ],
+    ids=["extra-key", "arch-key", "missing", "std", "signals", "type", "format"],
+)
+def test_weights_json_is_checked_key_by_key(tmp_path, tiny_model, edit, pattern):
+    path = cnn.save_detector(tmp_path / "w.pt", tiny_model)
+    meta_path = tmp_path / "w.json"
+    meta = json.loads(meta_path.read_text())
+    edit(meta)
+    meta_path.write_text(json.dumps(meta))
+    with pytest.raises(cnn.WeightsError, match=pattern):
+        cnn.load_detector(path)
+
+
+def test_the_shipped_name_cannot_leave_its_folder():
+    assert cnn.default_weights_path("insertion-v2").name == "insertion-v2.pt"
+    for bad in ("../../../x", "a/b", "..", ""):
+        with pytest.raises(cnn.WeightsError, match="plain name"):
+            cnn.default_weights_path(bad)
+
+
 class _NotATensor:
     pass
+
+
+def test_device_auto_is_the_cpu_here_and_trains_the_same(train_demos, val_demos):
+    assert cnn.resolve_device("cpu") == "cpu"
+    if not torch.cuda.is_available():
+        assert cnn.resolve_device("auto") == "cpu"
+        with pytest.raises(ValueError, match="no GPU"):
+            cnn.resolve_device("cuda")
+    with pytest.raises(ValueError, match="device must be"):
+        cnn.TrainingConfig(device="tpu")
+    config = dict(seed=2, max_epochs=1, patience=1, threads=1, **TINY)
+    on_cpu = cnn.train_detector(train_demos, val_demos, cnn.TrainingConfig(**config), False)
+    on_auto = cnn.train_detector(
+        train_demos, val_demos, cnn.TrainingConfig(device="auto", **config), False
+    )
+    for key, value in on_cpu.model.state_dict().items():
+        assert torch.allclose(value.float(), on_auto.model.state_dict()[key].float(), atol=1e-4)
+    assert next(on_auto.model.parameters()).device.type == "cpu"
 
 
 # -- command line --------------------------------------------------------------------------------
 
 
-def test_cli_train_and_evaluate(tmp_path, capsys, monkeypatch):
+@pytest.fixture(scope="module")
+def small_dataset(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("dataset")
     for split, n in (("train", 12), ("val", 6), ("test", 6)):
         ds.generate(
             "insertion-v1",
             split,
             n=n,
-            out=tmp_path,
+            out=folder,
             teach=ds.synthetic_teach,
             generator="synthetic",
             progress=False,
         )
+    return folder
+
+
+def test_cli_train_and_evaluate(small_dataset, tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(cnn.TrainingConfig, "__init__", _tiny_config_init)
     weights = tmp_path / "w.pt"
-    args = ["cnn", "train", "--data", str(tmp_path), "--out", str(weights), "--seed", "0"]
+    args = ["cnn", "train", "--data", str(small_dataset), "--out", str(weights), "--seed", "0"]
     assert main(args + ["--max-epochs", "1", "--threads", "1", "--no-progress"]) == 0
     assert "trained in" in capsys.readouterr().out
     meta = json.loads(weights.with_suffix(".json").read_text())
     info = meta["info"]
-    assert info["seed"] == 0
+    assert info["seed"] == 0 and info["device"] == "cpu"
     assert (
-        info["training_data"]["train"]["digest"] == ds.read_manifest(tmp_path / "train")["digest"]
+        info["training_data"]["train"]["digest"]
+        == ds.read_manifest(small_dataset / "train")["digest"]
     )
-    assert {"recall", "precision"} <= set(info["metrics"]["val"])
-    assert info["baseline"]["detector"]["on_N"] > 0
-    args = ["cnn", "evaluate", "--data", str(tmp_path), "--weights", str(weights), "--json"]
+    assert {"recall", "precision", "iou_recall", "by_task"} <= set(info["metrics"]["val"])
+    assert {"val", "test"} <= set(info["metrics"]) and "test" in info["training_data"]
+    assert meta["provenance"]["packages"]["torch"] == torch.__version__.split("+")[0] or (
+        meta["provenance"]["packages"]["torch"] == torch.__version__
+    )
+    assert meta["command"][:3] == ["segdmp", "cnn", "train"] and "--out" in meta["command"]
+    # the same command again refuses to replace the file; --force replaces it
+    before = weights.read_bytes()
+    assert main(args + ["--max-epochs", "1", "--no-progress"]) == 2
+    assert "exists; pass --force" in capsys.readouterr().err
+    assert weights.read_bytes() == before
+
+    args = ["cnn", "evaluate", "--data", str(small_dataset), "--weights", str(weights), "--json"]
     assert main(args) == 0
     report = json.loads(capsys.readouterr().out)
     for key in CNN_EVALUATE_KEYS:
         assert key in report
-    expected = sum(e["n_insertions"] for e in ds.read_manifest(tmp_path / "test")["files"])
+    expected = sum(e["n_insertions"] for e in ds.read_manifest(small_dataset / "test")["files"])
     assert report["tp"] + report["fn"] == report["n_true"] == expected > 0
-    assert "baseline" in report
-    assert main(["cnn", "evaluate", "--data", str(tmp_path), "--weights", str(weights)]) == 0
-    assert "force threshold baseline" in capsys.readouterr().out
-    assert {"val", "test"} <= set(info["metrics"]) and "test" in info["training_data"]
+    assert report["headline"] == "IoU >= 0.5"
+    assert list(report["detectors"]) == [
+        "CNN",
+        "release window",
+        "force threshold",
+        "gradient boosting (window statistics)",
+    ]
+    for name, scores in report["detectors"].items():
+        assert scores["n_true"] == expected and "iou_recall_ci" in scores, name
+        assert "settings" in scores
+    assert report["detectors"]["CNN"]["tp"] == report["tp"]
+    assert report["baselines_fitted_on"]["split"] == "val"
+    assert main(["cnn", "evaluate", "--data", str(small_dataset), "--weights", str(weights)]) == 0
+    printed = capsys.readouterr().out
+    assert "force threshold" in printed and "IoU >= 0.5 (headline)" in printed
+    args = ["cnn", "evaluate", "--data", str(small_dataset), "--weights", str(weights)]
+    assert main(args + ["--split", "val", "--no-baselines", "--json"]) == 0
+    assert list(json.loads(capsys.readouterr().out)["detectors"]) == ["CNN"]
     assert main(["cnn", "evaluate", "--data", str(tmp_path / "x"), "--weights", str(weights)]) == 2
     assert "manifest.json" in capsys.readouterr().err
-    args = ["cnn", "train", "--data", str(tmp_path / "val"), "--out", str(weights)]
+    args = ["cnn", "train", "--data", str(small_dataset / "val"), "--out", str(tmp_path / "v.pt")]
     assert main(args + ["--no-progress"]) == 2  # a split folder is not a dataset folder
     assert "holding train/ and val/" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["cnn", "train"], "--out"),
+        (["cnn", "train", "--out", "x.pt", "--dataset", "../../../x"], "not a plain name"),
+        (["cnn", "train", "--out", "x.pt", "--threads", "0"], "--threads must be >= 1"),
+        (["cnn", "train", "--out", "x.pt", "--max-minutes", "nan"], "finite number > 0"),
+        (["cnn", "evaluate", "--threads", "0"], "--threads must be >= 1"),
+        (["cnn", "evaluate", "--split", "../test"], "not a plain name"),
+        (["cnn", "detect", "f.csv", "--threshold", "1.5"], "threshold must be in"),
+        (["cnn", "detect", "f.csv", "--unit", "force"], "not KEY=VALUE"),
+    ],
+)
+def test_bad_options_are_refused_at_parse_time(argv, message, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    assert exit_info.value.code == 2
+    assert message in capsys.readouterr().err
+
+
+def test_train_refuses_an_output_it_cannot_write_before_any_work(small_dataset, capsys):
+    args = ["cnn", "train", "--data", str(small_dataset), "--no-progress"]
+    assert main(args + ["--out", "/proc/x.pt"]) == 2
+    assert "cannot write there" in capsys.readouterr().err
+    assert main(args + ["--out", str(small_dataset / "w.pth")]) == 2
+    assert "must end in .pt" in capsys.readouterr().err
+
+
+def test_train_help_says_the_shipped_weights_are_safe(capsys):
+    with pytest.raises(SystemExit):
+        main(["cnn", "train", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "--out is required" in text and "never replaced without --force" in text
 
 
 _ORIGINAL_INIT = cnn.TrainingConfig.__init__

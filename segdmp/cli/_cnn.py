@@ -1,46 +1,176 @@
-"""``segdmp cnn train|evaluate``: the insertion-detection CNN on a generated dataset."""
+"""``segdmp cnn train|evaluate|detect``: the insertion-detection CNN on datasets and recordings."""
 
 from __future__ import annotations
 
 import argparse
+import re
+import sys
+
+from segdmp.cli._progress import add_progress_arguments, wants_progress
+
+_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
+
+
+def _name(value: str) -> str:
+    """A dataset or split name: letters, digits, '.', '_', '-', no folders."""
+    if not _NAME.match(value) or ".." in value:
+        raise argparse.ArgumentTypeError(
+            f"{value!r} is not a plain name (letters, digits, '.', '_', '-'; no '/' or '..')"
+        )
+    return value
+
+
+def _int_at_least(low: int, what: str):
+    def parse(value: str) -> int:
+        try:
+            number = int(value)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{value!r} is not an integer") from None
+        if number < low:
+            raise argparse.ArgumentTypeError(f"{what} must be >= {low}, got {number}")
+        return number
+
+    return parse
+
+
+def _positive_float(what: str):
+    def parse(value: str) -> float:
+        try:
+            number = float(value)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{value!r} is not a number") from None
+        if not number > 0 or number == float("inf"):
+            raise argparse.ArgumentTypeError(f"{what} must be a finite number > 0, got {value}")
+        return number
+
+    return parse
+
+
+def _probability(value: str) -> float:
+    try:
+        number = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{value!r} is not a number") from None
+    if not 0.0 <= number < 1.0:
+        raise argparse.ArgumentTypeError(f"threshold must be in [0, 1), got {value}")
+    return number
+
+
+def _pair(value: str) -> tuple[str, str]:
+    key, sep, item = value.partition("=")
+    if not sep or not key.strip() or not item.strip():
+        raise argparse.ArgumentTypeError(f"{value!r} is not KEY=VALUE")
+    return key.strip(), item.strip()
+
+
+_THREADS = _int_at_least(1, "--threads")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("cnn", help="train or evaluate the insertion-detection CNN")
+    parser = subparsers.add_parser("cnn", help="train, evaluate or run the insertion-detection CNN")
     actions = parser.add_subparsers(dest="cnn_command", metavar="ACTION", required=True)
 
     train = actions.add_parser(
         "train",
         help="train on the train split, early-stop on val, save weights + JSON",
         description="Train the CNN on DATASET's train split with early stopping on its val "
-        "split; also fit the force-threshold baseline on the same data. Writes OUT (.pt) and "
-        "the JSON beside it.",
+        "split, and write OUT (.pt) and the JSON beside it (training data checksums, "
+        "metrics, the environment and this command). --out is required and an existing file "
+        "is never replaced without --force, so the shipped weights are never overwritten by "
+        "accident.",
     )
-    train.add_argument("--dataset", default="insertion-v1")
+    train.add_argument("--dataset", type=_name, default="insertion-v1", help="dataset name")
     train.add_argument("--data", default=None, help="dataset folder (default datasets/DATASET)")
-    train.add_argument("--out", default=None, help="weights file (default assets/cnn/DATASET.pt)")
-    train.add_argument("--seed", type=int, default=0)
-    train.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's)")
+    train.add_argument("--out", required=True, help="weights file to write (.pt), required")
     train.add_argument(
-        "--max-minutes", type=float, default=None, help="time budget (default: TrainingConfig's)"
+        "--force", action="store_true", help="replace OUT and its JSON when they exist"
     )
-    train.add_argument("--max-epochs", type=int, default=None)
-    train.add_argument("--steps-per-epoch", type=int, default=None)
-    train.add_argument("--patience", type=int, default=None)
-    train.add_argument("--no-progress", action="store_true")
+    train.add_argument("--seed", type=_int_at_least(0, "--seed"), default=0)
+    train.add_argument("--threads", type=_THREADS, default=None, help="torch threads (>= 1)")
+    train.add_argument(
+        "--device",
+        default="auto",
+        help="auto (a GPU when torch sees one, else the CPU; default), cpu, cuda or cuda:N",
+    )
+    train.add_argument(
+        "--max-minutes",
+        type=_positive_float("--max-minutes"),
+        default=None,
+        help="time budget (default: TrainingConfig's)",
+    )
+    train.add_argument("--max-epochs", type=_int_at_least(1, "--max-epochs"), default=None)
+    train.add_argument(
+        "--steps-per-epoch", type=_int_at_least(1, "--steps-per-epoch"), default=None
+    )
+    train.add_argument("--patience", type=_int_at_least(1, "--patience"), default=None)
+    add_progress_arguments(train)
     train.set_defaults(func=run_train)
 
     ev = actions.add_parser(
         "evaluate",
-        help="Table I on a split: recall, precision, IoU, timing errors, baseline",
+        help="the CNN and three baselines on a split: IoU and paper-rule rates, timing errors",
+        description="Score the CNN and three baselines (a window before each gripper release, "
+        "a force threshold, gradient boosting on window statistics; each tuned on --fit-split) "
+        "on a split. The headline is IoU >= 0.5; the paper's rule (detection covers > 50 %% of "
+        "the insertion) is beside it. Any split name works (test, val, test-ood, ...).",
     )
-    ev.add_argument("--dataset", default="insertion-v1")
-    ev.add_argument("--split", default="test", choices=("train", "val", "test"))
+    ev.add_argument("--dataset", type=_name, default="insertion-v1", help="dataset name")
+    ev.add_argument("--split", type=_name, default="test", help="split to score (default test)")
+    ev.add_argument(
+        "--fit-split",
+        type=_name,
+        default="val",
+        help="split the baselines are tuned on (default val)",
+    )
     ev.add_argument("--data", default=None, help="a dataset or split folder (generated)")
     ev.add_argument("--weights", default=None, help="weights file (default: the shipped one)")
-    ev.add_argument("--threads", type=int, default=None)
-    ev.add_argument("--json", action="store_true", help="print JSON instead of the table")
+    ev.add_argument("--no-baselines", action="store_true", help="score the CNN only")
+    ev.add_argument("--seed", type=_int_at_least(0, "--seed"), default=0, help="boosting seed")
+    ev.add_argument("--threads", type=_THREADS, default=None, help="torch threads (>= 1)")
+    ev.add_argument("--json", action="store_true", help="print JSON instead of the tables")
+    add_progress_arguments(ev)
     ev.set_defaults(func=run_evaluate)
+
+    det = actions.add_parser(
+        "detect",
+        help="find the insertions in a recording (a wrench-log CSV or a demonstration .npz)",
+        description="Read FILE (a CSV of time, force, torque and TCP pose or velocity, read by "
+        "segdmp.io.read_wrench_log: see its header convention; or a demonstration .npz) and "
+        "print the insertions the CNN finds, with their confidence.",
+    )
+    det.add_argument("file", help="wrench-log CSV or demonstration .npz")
+    det.add_argument("--weights", default=None, help="weights file (default: the shipped one)")
+    det.add_argument("--json", action="store_true", help="print JSON")
+    det.add_argument(
+        "--plot", default=None, help="write a figure (.png, .svg or .pdf; replaced if it exists)"
+    )
+    det.add_argument(
+        "--column",
+        type=_pair,
+        action="append",
+        default=[],
+        metavar="SIGNAL=NAME",
+        help="map a signal (t fx fy fz tx ty tz x y z qw qx qy qz rx ry rz vx vy vz gripper) "
+        "to a column; repeatable",
+    )
+    det.add_argument(
+        "--columns-preset", choices=("ur-rtde",), default=None, help="column names of a UR log"
+    )
+    det.add_argument(
+        "--unit",
+        type=_pair,
+        action="append",
+        default=[],
+        metavar="QUANTITY=UNIT",
+        help="e.g. force=kN, time=ms, position=mm; repeatable",
+    )
+    det.add_argument("--wrench-frame", choices=("tool", "base"), default="tool")
+    det.add_argument("--velocity-frame", choices=("base", "tool"), default="base")
+    det.add_argument("--time-unit", choices=("auto", "s", "ms", "us", "ns"), default="auto")
+    det.add_argument("--delimiter", default=None, help="field separator (default: guessed)")
+    det.add_argument("--threshold", type=_probability, default=None, help="default 0.95")
+    det.add_argument("--min-windows", type=_int_at_least(1, "--min-windows"), default=None)
+    det.set_defaults(func=run_detect)
 
 
 def _load_split(dataset: str, split: str, data: str | None):
@@ -55,53 +185,83 @@ def _load_split(dataset: str, split: str, data: str | None):
     return files, files.manifest
 
 
+def _check_writable(path, force: bool, suffixes: tuple[str, ...]) -> None:
+    """Refuse, before any work, an output that exists (without --force) or cannot be written."""
+    import tempfile
+    from pathlib import Path
+
+    from segdmp.cli import CommandError
+
+    path = Path(path)
+    if path.suffix.lower() not in suffixes:
+        raise CommandError(f"{path}: must end in {' or '.join(suffixes)}")
+    if not force:
+        for existing in (path, path.with_suffix(".json")) if suffixes == (".pt",) else (path,):
+            if existing.exists():
+                raise CommandError(f"{existing}: exists; pass --force to replace it")
+    folder = path.parent
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as err:
+        raise CommandError(f"{path}: cannot write there ({err.strerror})") from err
+
+
 def run_train(args: argparse.Namespace) -> int:
     from segdmp.cli import CommandError
     from segdmp.data import DemonstrationError
 
     try:
         return _train(args)
-    except DemonstrationError as err:
+    except (DemonstrationError, ValueError) as err:
         raise CommandError(str(err)) from err
 
 
-def _score_split(model, baseline, demos, progress: bool, label: str):
-    """CNN and baseline scores on a split, reading each demonstration once."""
-    from segdmp.cli import CommandError
-    from segdmp.cnn import detect_insertions, score_detections
-
-    truth, cnn_segments, baseline_segments = [], [], []
-    iterator = demos
-    if progress:
-        from tqdm.auto import tqdm
-
-        iterator = tqdm(demos, desc=f"evaluate {label}", unit="demo", leave=False)
-    for demo in iterator:
-        if demo.insertion_intervals is None:
-            raise CommandError(f"{demo.source}: no ground-truth 'insertion_intervals'")
-        truth.append(demo.insertion_intervals)
-        cnn_segments.append(detect_insertions(model, demo).segments)
-        if baseline is not None:
-            baseline_segments.append(baseline.detect(demo))
-    cnn_scores = score_detections(cnn_segments, truth)
-    baseline_scores = score_detections(baseline_segments, truth) if baseline else None
-    return cnn_scores, baseline_scores
+def _command_line(args: argparse.Namespace) -> list[str]:
+    """The train command with every option spelled out (what is stored beside the weights)."""
+    words = ["segdmp", "cnn", "train"]
+    for option in (
+        "dataset",
+        "data",
+        "out",
+        "seed",
+        "threads",
+        "device",
+        "max_minutes",
+        "max_epochs",
+        "steps_per_epoch",
+        "patience",
+    ):
+        value = getattr(args, option)
+        if value is not None:
+            words += [f"--{option.replace('_', '-')}", str(value)]
+    return words + (["--force"] if args.force else [])
 
 
 def _train(args: argparse.Namespace) -> int:
-    import dataclasses
     from pathlib import Path
 
+    from segdmp._environment import provenance
     from segdmp.cli import CommandError
     from segdmp.cnn import (
+        CNNDetector,
         TrainingConfig,
-        default_weights_path,
-        fit_force_threshold,
+        WeightsError,
+        evaluate_detectors,
+        resolve_device,
         save_detector,
         train_detector,
     )
     from segdmp.datasets import DatasetError, SplitFiles, resolve_split_folder
 
+    out = Path(args.out)
+    _check_writable(out, args.force, (".pt",))
+    try:
+        device = resolve_device(args.device)
+    except ValueError as err:
+        raise CommandError(f"--device: {err}") from err
     train_demos, train_manifest = _load_split(args.dataset, "train", args.data)
     val_demos, val_manifest = _load_split(args.dataset, "val", args.data)
     if train_manifest["split"] != "train" or val_manifest["split"] != "val":
@@ -119,10 +279,9 @@ def _train(args: argparse.Namespace) -> int:
         )
         if value is not None
     }
-    config = TrainingConfig(seed=args.seed, threads=args.threads, **overrides)
-    result = train_detector(train_demos, val_demos, config, progress=not args.no_progress)
-    baseline = fit_force_threshold(train_demos)
-    progress = not args.no_progress
+    config = TrainingConfig(seed=args.seed, threads=args.threads, device=device, **overrides)
+    progress = wants_progress(args)
+    result = train_detector(train_demos, val_demos, config, progress=progress)
     splits = {"train": (None, train_manifest), "val": (val_demos, val_manifest)}
     try:
         test_folder = resolve_split_folder(args.dataset, "test", args.data)
@@ -136,17 +295,16 @@ def _train(args: argparse.Namespace) -> int:
         # scored once after training for the record, never used to select anything
         test_demos = SplitFiles(test_folder)
         splits["test"] = (test_demos, test_demos.manifest)
-    metrics, baseline_metrics = {}, {}
+    metrics = {}
+    detector = CNNDetector(result.model)
     for split, (demos, _) in splits.items():
-        if demos is None:
-            continue
-        cnn_scores, baseline_scores = _score_split(result.model, baseline, demos, progress, split)
-        metrics[split] = cnn_scores.to_dict()
-        baseline_metrics[split] = baseline_scores.to_dict()
-    manifests = {split: manifest for split, (_, manifest) in splits.items()}
+        if demos is not None:
+            scores = evaluate_detectors([detector], demos, progress=progress, total=len(demos))
+            metrics[split] = scores[detector.name].to_dict()
     info = {
         "dataset": args.dataset,
         "seed": args.seed,
+        "device": device,
         "training_config": config.to_dict(),
         "training_data": {
             split: {
@@ -155,20 +313,32 @@ def _train(args: argparse.Namespace) -> int:
                 "generator": manifest["generator"],
                 "seed": manifest["seed"],
             }
-            for split, manifest in manifests.items()
+            for split, (_, manifest) in splits.items()
         },
         "best_epoch": result.best_epoch,
         "stopped_because": result.stopped_because,
         "training_s": round(result.elapsed_s, 1),
         "history": result.history,
         "metrics": metrics,
-        "baseline": {"detector": dataclasses.asdict(baseline), "metrics": baseline_metrics},
     }
-    out = Path(args.out) if args.out else default_weights_path(args.dataset)
-    save_detector(out, result.model, info)
+    try:
+        save_detector(
+            out,
+            result.model,
+            info,
+            provenance=provenance(),
+            command=_command_line(args),
+            overwrite=args.force,
+        )
+    except WeightsError as err:
+        raise CommandError(str(err)) from err
     print(result.val_scores.table(f"CNN (validation, epoch {result.best_epoch})"))
     if "test" in metrics:
-        print(f"test: recall {metrics['test']['recall']}, precision {metrics['test']['precision']}")
+        test = metrics["test"]
+        print(
+            f"test: IoU recall {test['iou_recall']}, IoU precision {test['iou_precision']}; "
+            f"paper rule recall {test['recall']}, precision {test['precision']}"
+        )
     print(f"trained in {result.elapsed_s / 60:.1f} min ({result.stopped_because}); wrote {out}")
     return 0
 
@@ -179,36 +349,189 @@ def run_evaluate(args: argparse.Namespace) -> int:
 
     try:
         return _evaluate(args)
-    except DemonstrationError as err:
+    except (DemonstrationError, ValueError) as err:
         raise CommandError(str(err)) from err
 
 
 def _evaluate(args: argparse.Namespace) -> int:
     import json
 
-    import torch
-
     from segdmp.cli import CommandError
-    from segdmp.cnn import ForceThresholdDetector, WeightsError, load_detector
+    from segdmp.cnn import (
+        CNNDetector,
+        WeightsError,
+        comparison_table,
+        evaluate_detectors,
+        fit_baselines,
+        load_detector,
+    )
 
     if args.threads is not None:
+        import torch
+
         torch.set_num_threads(args.threads)
     try:
         model, meta = load_detector(args.weights)
     except WeightsError as err:
         raise CommandError(str(err)) from err
     demos, manifest = _load_split(args.dataset, args.split, args.data)
-    baseline_info = meta.get("info", {}).get("baseline", {}).get("detector")
-    baseline = ForceThresholdDetector(**baseline_info) if baseline_info else None
-    scores, baseline_scores = _score_split(model, baseline, demos, not args.json, args.split)
+    progress = wants_progress(args)
+    detectors = [CNNDetector(model)]
+    fit_note = None
+    if not args.no_baselines:
+        fit_demos, fit_manifest = _load_split(args.dataset, args.fit_split, args.data)
+        if fit_manifest["digest"] == manifest["digest"]:
+            fit_note = f"baselines tuned on the scored split itself ({args.fit_split}): in-sample"
+        if progress:
+            print(f"tuning the baselines on {len(fit_demos)} demonstrations ...", file=sys.stderr)
+        detectors += fit_baselines(fit_demos, seed=args.seed)
+    scores = evaluate_detectors(detectors, demos, progress=progress, total=len(demos))
+    cnn = scores[detectors[0].name]
     if args.json:
-        out = dict(scores.to_dict(), split=args.split, split_digest=manifest["digest"])
-        if baseline_scores is not None:
-            out["baseline"] = dict(baseline_scores.to_dict(), detector=baseline_info)
-        print(json.dumps(out, indent=1, sort_keys=True))
-    else:
-        print(scores.table(f"CNN ({args.split})"))
-        if baseline_scores is not None:
-            print()
-            print(baseline_scores.table(f"force threshold baseline ({args.split})"))
+        out = dict(
+            cnn.to_dict(),
+            dataset=manifest.get("dataset", args.dataset),
+            split=manifest.get("split", args.split),
+            split_digest=manifest["digest"],
+            headline="IoU >= 0.5",
+            weights_sha256=meta["weights_sha256"],
+            detectors={
+                d.name: dict(scores[d.name].to_dict(), settings=d.settings()) for d in detectors
+            },
+        )
+        if not args.no_baselines:
+            out["baselines_fitted_on"] = {"split": args.fit_split, "digest": fit_manifest["digest"]}
+        if fit_note:
+            out["note"] = fit_note
+        print(json.dumps(out, indent=1))  # detectors in table order, the CNN first
+        return 0
+    title = f"{manifest.get('dataset', args.dataset)} {manifest.get('split', args.split)}"
+    print(
+        f"Insertion detection on {title}: {cnn.n_demonstrations} demonstrations, "
+        f"{cnn.n_true} insertions (headline: IoU >= 0.5)"
+    )
+    if not args.no_baselines:
+        print(f"baselines tuned on {args.fit_split}" + (f" ({fit_note})" if fit_note else ""))
+    print()
+    print(comparison_table(scores))
+    print()
+    print(cnn.table(f"CNN on {title}"))
+    return 0
+
+
+def run_detect(args: argparse.Namespace) -> int:
+    from segdmp.cli import CommandError
+    from segdmp.data import DemonstrationError
+
+    try:
+        return _detect(args)
+    except (DemonstrationError, ValueError) as err:
+        raise CommandError(str(err)) from err
+
+
+def _read_recording(args: argparse.Namespace):
+    from pathlib import Path
+
+    from segdmp.data import Demonstration
+    from segdmp.io import read_wrench_log
+
+    path = Path(args.file)
+    if path.suffix.lower() == ".npz":
+        return Demonstration.load(path)
+    columns = dict(args.column)
+    if args.columns_preset:
+        from segdmp.io import UR_RTDE_COLUMNS
+
+        columns = {**UR_RTDE_COLUMNS, **columns}
+    return read_wrench_log(
+        path,
+        columns=columns or None,
+        units=dict(args.unit),
+        wrench_frame=args.wrench_frame,
+        velocity_frame=args.velocity_frame,
+        time_unit=args.time_unit,
+        delimiter=args.delimiter,
+    )
+
+
+def _recording_facts(recording) -> dict:
+    """How a wrench log was read; for a demonstration file, its task."""
+    from segdmp.io import WrenchLog
+
+    if isinstance(recording, WrenchLog):
+        return dict(recording.metadata)
+    return {"format": "demonstration_npz", "task": recording.metadata.get("task")}
+
+
+def _detect(args: argparse.Namespace) -> int:
+    import json
+
+    from segdmp.cli import CommandError
+    from segdmp.cnn import CNNDetector, WeightsError, load_detector
+    from segdmp.data import SAMPLE_RATE_HZ
+
+    if args.plot:
+        _check_writable(args.plot, True, (".png", ".svg", ".pdf"))
+    recording = _read_recording(args)
+    try:
+        model, meta = load_detector(args.weights)
+    except WeightsError as err:
+        raise CommandError(str(err)) from err
+    settings = {
+        k: v
+        for k, v in (("threshold", args.threshold), ("min_windows", args.min_windows))
+        if v is not None
+    }
+    detector = CNNDetector(model, **settings)
+    detection = detector.detection(recording)
+    rate = SAMPLE_RATE_HZ
+    found = [
+        {
+            "start_s": round(int(start) / rate, 3),
+            "end_s": round(int(end) / rate, 3),
+            "start_index": int(start),
+            "end_index": int(end),
+            "confidence": round(float(confidence), 4),
+            "windows": int(count),
+        }
+        for (start, end), confidence, count in zip(
+            detection.segments, detection.confidence, detection.window_counts, strict=True
+        )
+    ]
+    if args.plot:
+        from segdmp.cnn import plot_detection, save_detection_plot
+
+        figure = plot_detection(recording, detection, detector.threshold)
+        save_detection_plot(args.plot, figure)
+    if args.json:
+        report = {
+            "file": str(args.file),
+            "n_samples": int(recording.n_samples),
+            "duration_s": round(recording.duration_s, 3),
+            "rate_hz": rate,
+            "insertions": found,
+            "threshold": detector.threshold,
+            "min_windows": detector.min_windows,
+            "weights_sha256": meta["weights_sha256"],
+            "recording": _recording_facts(recording),
+        }
+        if args.plot:
+            report["plot"] = str(args.plot)
+        print(json.dumps(report, indent=1, sort_keys=True))
+        return 0
+    print(
+        f"{args.file}: {recording.duration_s:.1f} s at {rate:g} Hz; "
+        f"{len(found)} insertion(s) found (p > {detector.threshold:g}, "
+        f">= {detector.min_windows} windows)"
+    )
+    if found:
+        print(f"{'start (s)':>10}{'end (s)':>10}{'length (s)':>12}{'confidence':>12}{'windows':>9}")
+        for item in found:
+            print(
+                f"{item['start_s']:>10.2f}{item['end_s']:>10.2f}"
+                f"{item['end_s'] - item['start_s']:>12.2f}{item['confidence']:>12.3f}"
+                f"{item['windows']:>9d}"
+            )
+    if args.plot:
+        print(f"wrote {args.plot}")
     return 0

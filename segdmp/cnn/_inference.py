@@ -1,85 +1,49 @@
-"""From window outputs to insertion segments in a demonstration (paper Sec. IV-B.1).
+"""The CNN over a whole demonstration (paper Sec. IV-B.1); torch is imported on first use.
 
-1. The demonstration's signals are padded (:func:`segdmp.cnn.pad_signals`: edge replication at
-   the end, so a demonstration shorter than one window gives one window) and every stride-10
-   window is scored, with the trunk run once over the whole demonstration
-   (:meth:`InsertionCNN.scan`).
-2. Windows with ``p(insertion) > 0.95`` are kept (the paper's confidence level).
-3. Each kept window at ``n`` predicts ``[n + round(W s), n + round(W e))`` from its localisation
-   outputs ``(s, e)`` (the paper's "add n to the point's index"), clipped to ``[0, N)``.
-4. Merge rule: the kept windows' segments are sorted by start and joined into groups while
-   a segment starts before the running end of the group (overlapping predictions are the same
-   insertion). A group of fewer than ``min_windows`` windows is dropped as a spurious
-   detection; every other group gives one insertion whose start and end are the medians of its
-   windows' starts and ends.
+The demonstration's signals are padded (:func:`segdmp.cnn.pad_signals`: edge replication at
+the end, so a demonstration shorter than one window gives one window) and every stride-10
+window is scored, with the trunk run once over the whole demonstration
+(:meth:`InsertionCNN.scan`); :func:`segdmp.cnn.detection_from_outputs` turns the window outputs
+into insertions. Inference runs on one torch thread (the setting is restored afterwards), so
+its numbers do not depend on the machine's core count.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+from collections.abc import Iterator
+from typing import TYPE_CHECKING
 
 import numpy as np
-import torch
 
-from segdmp.cnn._model import N_SIGNALS, InsertionCNN
+from segdmp.cnn._detection import (
+    DETECTION_THRESHOLD,
+    MIN_WINDOWS,
+    Detection,
+    check_merge_settings,
+    demonstration_signals,
+    detection_from_outputs,
+)
 from segdmp.cnn._windows import WINDOW_STRIDE, pad_signals
-from segdmp.data import Demonstration, DemonstrationError
 
-__all__ = [
-    "DETECTION_THRESHOLD",
-    "MIN_WINDOWS",
-    "Detection",
-    "demonstration_signals",
-    "window_outputs",
-    "merge_window_segments",
-    "detect_insertions",
-    "detection_from_outputs",
-]
+if TYPE_CHECKING:
+    from segdmp.cnn._model import InsertionCNN
 
-DETECTION_THRESHOLD = 0.95
-"""Keep windows with p(insertion) above this (paper Sec. IV-B.1)."""
-MIN_WINDOWS = 3
-"""A merged insertion needs at least this many confident windows (0.24 s of window starts)."""
+__all__ = ["CNNDetector", "window_outputs", "detect_insertions", "one_torch_thread"]
 
 
-@dataclasses.dataclass(frozen=True)
-class Detection:
-    """The CNN's reading of one demonstration.
+@contextlib.contextmanager
+def one_torch_thread() -> Iterator[None]:
+    """Run the body on one torch intra-op thread; restore the previous count afterwards."""
+    import torch
 
-    Attributes
-    ----------
-    segments : (K, 2) int64
-        Detected insertions, half-open ``[start, end)`` sample indices of the demonstration.
-    window_starts : (M,) int64
-        Start of every window scored.
-    p_insertion : (M,) float
-        Softmax probability of "insertion" per window.
-    window_segments : (M, 2) int64
-        Each window's predicted ``[start, end)`` in demonstration indices (clipped).
-    """
-
-    segments: np.ndarray
-    window_starts: np.ndarray
-    p_insertion: np.ndarray
-    window_segments: np.ndarray
-
-
-def demonstration_signals(demo: Demonstration | np.ndarray) -> np.ndarray:
-    """The (N, 9) float32 CNN input of a demonstration (or a checked (N, 9) array)."""
-    if isinstance(demo, Demonstration):
-        signals = demo.cnn_signals()
-        where = demo.source
-    else:
-        signals = np.asarray(demo)
-        where = "signals"
-    if signals.ndim != 2 or signals.shape[1] != N_SIGNALS:
-        raise DemonstrationError(
-            f"{where}: CNN input must have shape (N, {N_SIGNALS}) "
-            f"[Fx Fy Fz Tx Ty Tz Vx Vy Vz], got {signals.shape}"
-        )
-    if signals.shape[0] < 1 or not np.all(np.isfinite(signals)):
-        raise DemonstrationError(f"{where}: CNN input is empty or holds NaN/inf")
-    return signals.astype(np.float32)
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
 
 
 def window_outputs(
@@ -88,13 +52,19 @@ def window_outputs(
     whole_demo: bool = True,
     batch_size: int = 256,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Scores of every stride-10 window of a demonstration's (N, 9) signals.
+    """Scores of every stride-10 window of a demonstration's (N, 9) signals, on one thread.
 
     Parameters
     ----------
+    model : InsertionCNN
+        On any device; the outputs come back as numpy arrays.
+    signals : (N, 9) array
+        Raw signals (N, N m, m/s) at 125 Hz.
     whole_demo : bool
         True: one pass of the trunk over the demonstration (:meth:`InsertionCNN.scan`);
         False: the windows one batch at a time (the reference the scan must equal).
+    batch_size : int
+        Windows per batch when ``whole_demo`` is False.
 
     Returns
     -------
@@ -103,11 +73,16 @@ def window_outputs(
     location : (M, 2) float64
         Start and end within each window, fractions of the window.
     """
-    padded = torch.from_numpy(np.ascontiguousarray(pad_signals(signals, model.window)))
+    import torch
+
+    if batch_size < 1:
+        raise ValueError(f"batch_size must be >= 1, got {batch_size}")
+    device = next(model.parameters()).device
+    padded = torch.from_numpy(np.ascontiguousarray(pad_signals(signals, model.window))).to(device)
     was_training = model.training
     model.eval()
     try:
-        with torch.no_grad():
+        with one_torch_thread(), torch.inference_mode():
             if whole_demo:
                 starts, logits, location = model.scan(padded, WINDOW_STRIDE)
             else:
@@ -118,73 +93,36 @@ def window_outputs(
                 ]
                 logits = torch.cat([p[0] for p in pieces])
                 location = torch.cat([p[1] for p in pieces])
-            p = torch.softmax(logits.double(), dim=1)[:, 1]
+            p = torch.softmax(logits.double(), dim=1)[:, 1].cpu()
+            location = location.double().cpu()
     finally:
         model.train(was_training)
-    return starts, p.numpy(), location.double().numpy()
-
-
-def merge_window_segments(
-    window_segments: np.ndarray, min_windows: int = MIN_WINDOWS
-) -> np.ndarray:
-    """Merge the segments of confident windows into one segment per insertion (see module doc).
-
-    Parameters
-    ----------
-    window_segments : (M, 2) int
-        ``[start, end)`` predicted by each confident window.
-
-    Returns
-    -------
-    (K, 2) int64, sorted by start.
-    """
-    seg = np.asarray(window_segments, dtype=np.int64).reshape(-1, 2)
-    if len(seg) == 0:
-        return np.zeros((0, 2), dtype=np.int64)
-    seg = seg[np.lexsort((seg[:, 1], seg[:, 0]))]
-    merged, group, group_end = [], [seg[0]], seg[0, 1]
-    for row in seg[1:]:
-        if row[0] < group_end:
-            group.append(row)
-            group_end = max(group_end, row[1])
-        else:
-            merged.append(group)
-            group, group_end = [row], row[1]
-    merged.append(group)
-    out = []
-    for group in merged:
-        if len(group) < min_windows:
-            continue
-        g = np.asarray(group)
-        start, end = int(np.median(g[:, 0])), int(np.median(g[:, 1]))
-        out.append((start, max(end, start + 1)))
-    return np.asarray(out, dtype=np.int64).reshape(-1, 2)
+    return np.asarray(starts, dtype=np.int64), p.numpy(), location.numpy()
 
 
 def detect_insertions(
     model: InsertionCNN,
-    demo: Demonstration | np.ndarray,
+    demo,
     threshold: float = DETECTION_THRESHOLD,
     min_windows: int = MIN_WINDOWS,
     whole_demo: bool = True,
 ) -> Detection:
-    """Find the insertions in a demonstration (paper Sec. IV-B.1; the rule is in the module doc).
+    """Find the insertions in a demonstration (paper Sec. IV-B.1).
 
     Parameters
     ----------
     model : InsertionCNN
         A trained network (its normalisation buffers set).
-    demo : Demonstration or (N, 9) array
+    demo : Demonstration, WrenchLog or (N, 9) array
         Signals ``Fx Fy Fz`` (N), ``Tx Ty Tz`` (N m), ``Vx Vy Vz`` (m/s) at 125 Hz.
     threshold : float
         Keep windows with ``p(insertion) > threshold``.
     min_windows : int
         Smallest number of confident windows that make an insertion.
+    whole_demo : bool
+        False scores the windows one batch at a time (same result, slower).
     """
-    if not 0.0 <= threshold < 1.0:
-        raise ValueError(f"threshold must be in [0, 1), got {threshold}")
-    if min_windows < 1:
-        raise ValueError(f"min_windows must be >= 1, got {min_windows}")
+    check_merge_settings(threshold, min_windows)
     signals = demonstration_signals(demo)
     starts, p, location = window_outputs(model, signals, whole_demo=whole_demo)
     return detection_from_outputs(
@@ -192,19 +130,37 @@ def detect_insertions(
     )
 
 
-def detection_from_outputs(
-    starts: np.ndarray,
-    p_insertion: np.ndarray,
-    location: np.ndarray,
-    n_samples: int,
-    window: int,
-    threshold: float = DETECTION_THRESHOLD,
-    min_windows: int = MIN_WINDOWS,
-) -> Detection:
-    """Steps 2-4 of the module docstring on already computed window outputs."""
-    n = int(n_samples)
-    bounds = starts[:, None] + np.rint(np.clip(location, 0.0, 1.0) * window).astype(np.int64)
-    bounds[:, 0] = np.clip(bounds[:, 0], 0, n - 1)
-    bounds[:, 1] = np.clip(bounds[:, 1], bounds[:, 0] + 1, n)
-    segments = merge_window_segments(bounds[p_insertion > threshold], min_windows)
-    return Detection(segments, starts, p_insertion, bounds)
+@dataclasses.dataclass(frozen=True)
+class CNNDetector:
+    """The trained network as a :class:`segdmp.cnn.Detector`.
+
+    Attributes
+    ----------
+    model : InsertionCNN
+    threshold : float
+        Keep windows with ``p(insertion) > threshold`` (paper: 0.95).
+    min_windows : int
+        Smallest number of confident windows that make an insertion.
+    name : str
+    """
+
+    model: InsertionCNN
+    threshold: float = DETECTION_THRESHOLD
+    min_windows: int = MIN_WINDOWS
+    name: str = "CNN"
+
+    def detection(self, demo) -> Detection:
+        """Segments, their confidence and every window's output."""
+        return detect_insertions(self.model, demo, self.threshold, self.min_windows)
+
+    def detect(self, demo) -> np.ndarray:
+        """(K, 2) int64 detected insertions ``[start, end)``."""
+        return self.detection(demo).segments
+
+    def settings(self) -> dict:
+        """JSON-ready description (the architecture and the merge settings)."""
+        return {
+            "architecture": dict(self.model.config),
+            "threshold": self.threshold,
+            "min_windows": self.min_windows,
+        }

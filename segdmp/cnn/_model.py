@@ -18,21 +18,24 @@ normalisation and ReLU, then max-pooling of size 2 and stride 2, as in the paper
 localisation outputs are the insertion's start and end within the window as fractions of the
 window length. 135 972 parameters with the default filters.
 
-Whole-demonstration pass, exactly equal to window-by-window evaluation
-(:meth:`InsertionCNN.scan`). In eval mode every layer but pooling is shift-equivariant:
-a valid convolution's output ``j`` depends on inputs ``j .. j+2`` only, and batch norm and ReLU act
-per sample. Max-pooling pairs ``(2j, 2j+1)`` depend on where the window starts: the window at ``n``
+Whole-demonstration pass, equal to window-by-window evaluation up to float rounding
+(:meth:`InsertionCNN.scan`). In eval mode every layer but pooling is shift-equivariant: a valid
+convolution's output ``j`` depends on inputs ``j .. j+2`` only, and batch norm and ReLU act per
+sample. Max-pooling pairs ``(2j, 2j+1)`` depend on where the window starts: the window at ``n``
 pools global pairs starting at ``n``, a whole-demo pass those starting at 0, so the two agree
 only when ``n`` is a multiple of the accumulated stride (2, 4, 8 after the shared blocks, 16
 after a head block). The stride of 10 is not a multiple of 16, so :meth:`scan` keeps one feature
 map per pooling phase (shift-and-stitch): before each pooling it pools every map at both
 offsets, 0 and 1, and keeps the phases some window start falls on (``n mod 16`` takes the
 eight values 0, 2, ..., 14 for starts ``10 i``; odd offsets never occur at the first pooling).
-Each map with offset ``o`` and step ``s`` then holds, at index ``(n - o) / s``, exactly the
-features the window at ``n`` computes for its first position. The head's fully connected layer
-over one window's ``C x L`` map is applied to that window's own ``C x L`` slice of the
-whole-demo map (gathered by index), so it sees exactly one window's features. The only
-difference from the window-by-window result is floating-point summation order (about 1e-6).
+The phase maps of a block are one batch (padded at their end to a common length, which changes
+no position a window uses), so each convolution is one call. A map with offset ``o`` and step
+``s`` holds, at index ``(n - o) / s``, exactly the features the window at ``n`` computes for its
+first position. The head's fully connected layer over one window's ``C x L`` map is a
+convolution with an ``L``-wide kernel over the whole-demo map: its output at index
+``(n - o) / s`` is the linear layer applied to exactly that window's features. Batch norm is
+folded into the convolutions (``w' = w g / sqrt(var + eps)``, ``b' = (b - mean) g /
+sqrt(var + eps) + beta``); the difference from the window-by-window result is float rounding.
 """
 
 from __future__ import annotations
@@ -41,12 +44,9 @@ import numpy as np
 import torch
 from torch import nn
 
-from segdmp.cnn._windows import WINDOW_SAMPLES, WINDOW_STRIDE
+from segdmp.cnn._windows import N_SIGNALS, WINDOW_SAMPLES, WINDOW_STRIDE
 
-__all__ = ["InsertionCNN", "N_SIGNALS", "SIGNAL_NAMES"]
-
-SIGNAL_NAMES = ("Fx", "Fy", "Fz", "Tx", "Ty", "Tz", "Vx", "Vy", "Vz")
-N_SIGNALS = len(SIGNAL_NAMES)
+__all__ = ["InsertionCNN"]
 
 
 class _ConvBlock(nn.Module):
@@ -175,6 +175,8 @@ class InsertionCNN(nn.Module):
         ----------
         signals : (T, 9) tensor
             Raw signals of a whole (already padded) demonstration, ``T >= window``.
+        stride : int
+            Distance between window starts, samples.
 
         Returns
         -------
@@ -190,37 +192,56 @@ class InsertionCNN(nn.Module):
                 f"signals must have shape (T >= {self.window}, {N_SIGNALS}), "
                 f"got {tuple(signals.shape)}"
             )
+        if stride < 1:
+            raise ValueError(f"stride must be >= 1, got {stride}")
         length = int(signals.shape[0])
         starts = np.arange(0, length - self.window + 1, stride, dtype=np.int64)
-        maps = [(0, 1, self._normalise(signals)[None])]  # (offset, step, (1, C, T'))
+        # (phase maps, C, T'), their offsets and their common step
+        maps, offsets, step = self._normalise(signals)[None], np.zeros(1, dtype=np.int64), 1
         for block in self.trunk:
-            maps = self._pool_phases(maps, block, starts)
-        logits = torch.empty(len(starts), 2)
-        location = torch.empty(len(starts), 2)
-        for block, linear, out in (
-            (self.classification_block, self.classifier, logits),
-            (self.localisation_block, self.localiser, location),
+            maps, offsets, step = _pool_phases(_folded_convs(block, maps), offsets, step, starts)
+        outputs = []
+        for block, linear in (
+            (self.classification_block, self.classifier),
+            (self.localisation_block, self.localiser),
         ):
-            weight = linear.weight.view(2, -1, self.head_length)
-            span = torch.arange(self.head_length)
-            for offset, step, fmap in self._pool_phases(maps, block, starts):
-                mine = np.flatnonzero((starts - offset) % step == 0)
-                rows = torch.as_tensor((starts[mine] - offset) // step)
-                # the linear layer on each window's own (C, L) slice of the map
-                features = fmap[0][:, rows[:, None] + span[None, :]]  # (C, windows, L)
-                out[torch.as_tensor(mine)] = (
-                    torch.einsum("cwl,ocl->wo", features, weight) + linear.bias
-                )
-        return starts, logits, location
+            head, head_offsets, head_step = _pool_phases(
+                _folded_convs(block, maps), offsets, step, starts
+            )
+            # the linear layer on each window's own (C, L) slice: a convolution over the map
+            kernel = linear.weight.view(2, -1, self.head_length)
+            scores = nn.functional.conv1d(head, kernel, linear.bias)  # (phases, 2, positions)
+            # window n reads the map of offset n mod step at index n // step
+            phase = torch.as_tensor(np.searchsorted(head_offsets, starts % head_step))
+            outputs.append(scores[phase, :, torch.as_tensor(starts // head_step)])
+        return starts, outputs[0], outputs[1]
 
-    @staticmethod
-    def _pool_phases(maps, block: _ConvBlock, starts: np.ndarray):
-        """Apply a block to every phase map, keeping each pooling phase some window uses."""
-        out = []
-        for offset, step, fmap in maps:
-            h = block.convs(fmap)
-            for phase in (0, 1):
-                new_offset, new_step = offset + phase * step, 2 * step
-                if np.any((starts - new_offset) % new_step == 0):
-                    out.append((new_offset, new_step, block.pool(h[..., phase:])))
-        return out
+
+def _folded_convs(block: _ConvBlock, x: torch.Tensor) -> torch.Tensor:
+    """``block.convs(x)`` in eval mode with each batch norm folded into its convolution."""
+    conv_a, norm_a, _, conv_b, norm_b, _ = block.convs
+    for conv, norm in ((conv_a, norm_a), (conv_b, norm_b)):
+        scale = norm.weight / torch.sqrt(norm.running_var + norm.eps)
+        weight = conv.weight * scale[:, None, None]
+        bias = (conv.bias - norm.running_mean) * scale + norm.bias
+        x = torch.relu(nn.functional.conv1d(x, weight, bias))
+    return x
+
+
+def _pool_phases(
+    h: torch.Tensor, offsets: np.ndarray, step: int, starts: np.ndarray
+) -> tuple[torch.Tensor, np.ndarray, int]:
+    """Max-pool every phase map at offsets 0 and 1; keep the phases some window start uses.
+
+    Returns the pooled maps (one batch, sorted by offset), their offsets and their new step.
+    """
+    new_step = 2 * step
+    used = set((starts % new_step).tolist())
+    even = nn.functional.max_pool1d(h, 2, 2)
+    odd = nn.functional.max_pool1d(h[..., 1:], 2, 2)
+    if odd.shape[-1] < even.shape[-1]:  # pad at the end: no window reads that position
+        odd = torch.cat([odd, odd[..., -1:]], dim=-1)
+    candidates = np.concatenate([offsets, offsets + step])
+    keep = [k for k in np.argsort(candidates, kind="stable") if int(candidates[k]) in used]
+    both = torch.cat([even, odd])
+    return both[torch.as_tensor(keep)], candidates[keep], new_step

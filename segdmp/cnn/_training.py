@@ -25,26 +25,43 @@
   best epoch's weights are returned.
 - Deterministic: the seed fixes initialisation and sampling; torch's deterministic algorithms are
   switched on and the thread count is set for the run (both restored afterwards).
+- Device: ``"cpu"``, ``"cuda"`` (``"cuda:N"``) or ``"auto"`` (a GPU when torch sees one, else
+  the CPU). The network is initialised and the batches are drawn on the CPU, so only float
+  rounding differs between devices; validation and the returned network are on the CPU.
+
+torch is imported on first use.
 """
 
 from __future__ import annotations
 
 import contextlib
-import copy
 import dataclasses
 import math
+import os
+import re
 import time
 from collections.abc import Iterator, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
-import torch
-from torch import nn
 
+from segdmp.cnn._detection import demonstration_signals, detection_from_outputs
 from segdmp.cnn._evaluation import DetectionScores, score_detections
-from segdmp.cnn._inference import demonstration_signals, detection_from_outputs, window_outputs
-from segdmp.cnn._model import N_SIGNALS, InsertionCNN
-from segdmp.cnn._windows import WINDOW_STRIDE, pad_signals, window_labels, window_starts
+from segdmp.cnn._inference import window_outputs
+from segdmp.cnn._windows import (
+    N_SIGNALS,
+    WINDOW_SAMPLES,
+    WINDOW_STRIDE,
+    pad_signals,
+    window_labels,
+    window_starts,
+)
 from segdmp.data import Demonstration, DemonstrationError
+
+if TYPE_CHECKING:
+    import torch
+
+    from segdmp.cnn._model import InsertionCNN
 
 __all__ = [
     "TrainingConfig",
@@ -54,8 +71,11 @@ __all__ = [
     "validation_report",
     "selection_key",
     "cosine_learning_rate",
+    "resolve_device",
     "train_detector",
 ]
+
+_DEVICE = re.compile(r"^(auto|cpu|cuda(:\d+)?)$")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -73,8 +93,17 @@ class TrainingConfig:
     patience: int = 8
     max_minutes: float | None = 30.0
     threads: int | None = None
+    device: str = "cpu"
 
     def __post_init__(self) -> None:
+        if not _DEVICE.match(str(self.device)):
+            raise ValueError(
+                f"device must be 'auto', 'cpu', 'cuda' or 'cuda:N', got {self.device!r}"
+            )
+        if self.threads is not None and self.threads < 1:
+            raise ValueError(f"threads must be >= 1, got {self.threads}")
+        if self.max_minutes is not None and not self.max_minutes > 0:
+            raise ValueError(f"max_minutes must be > 0, got {self.max_minutes}")
         if self.batch_size < 2 or self.batch_size % 2:
             raise ValueError(f"batch_size must be even and >= 2, got {self.batch_size}")
         if self.steps_per_epoch < 1 or self.max_epochs < 1 or self.patience < 1:
@@ -106,6 +135,19 @@ def signal_statistics(demos: Sequence[Demonstration]) -> tuple[np.ndarray, np.nd
     return mean, std
 
 
+def resolve_device(device: str = "auto") -> str:
+    """``"auto"``: ``"cuda"`` when torch sees a GPU, else ``"cpu"``; other names unchanged."""
+    import torch
+
+    if not _DEVICE.match(str(device)):
+        raise ValueError(f"device must be 'auto', 'cpu', 'cuda' or 'cuda:N', got {device!r}")
+    if device == "auto":
+        return "cuda" if torch.cuda.is_available() else "cpu"
+    if device.startswith("cuda") and not torch.cuda.is_available():
+        raise ValueError(f"device {device!r}: torch sees no GPU here (use 'auto' or 'cpu')")
+    return device
+
+
 class WindowSet:
     """The eq. 15-labelled windows of some demonstrations, cut on demand.
 
@@ -115,7 +157,14 @@ class WindowSet:
         Rows of the window table with label 1 and 0.
     """
 
-    def __init__(self, demos: Sequence[Demonstration], window: int, stride: int = WINDOW_STRIDE):
+    def __init__(
+        self,
+        demos: Sequence[Demonstration],
+        window: int = WINDOW_SAMPLES,
+        stride: int = WINDOW_STRIDE,
+    ):
+        import torch
+
         signals, rows, labels, targets = [], [], [], []
         offset = 0
         for demo in demos:
@@ -139,6 +188,8 @@ class WindowSet:
 
     def batch(self, rows: np.ndarray) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """(B, window, 9) raw windows, (B,) labels, (B, 2) targets (nan for negatives)."""
+        import torch
+
         index = torch.from_numpy(self.starts[rows])[:, None] + torch.arange(self.window)[None, :]
         return (
             self.signals[index],
@@ -174,6 +225,9 @@ class TrainingResult:
 
 
 def _loss(logits, location, labels, targets, weight: float) -> torch.Tensor:
+    import torch
+    from torch import nn
+
     loss = nn.functional.cross_entropy(logits, labels)
     positive = labels == 1
     if weight > 0 and torch.any(positive):
@@ -228,9 +282,14 @@ def cosine_learning_rate(config: TrainingConfig, step: int) -> float:
 
 
 @contextlib.contextmanager
-def _torch_settings(threads: int | None) -> Iterator[None]:
+def _torch_settings(threads: int | None, device: str) -> Iterator[None]:
+    import torch
+
     old_threads = torch.get_num_threads()
     old_deterministic = torch.are_deterministic_algorithms_enabled()
+    if device.startswith("cuda"):
+        # deterministic cuBLAS needs a fixed workspace, set before its first use
+        os.environ.setdefault("CUBLAS_WORKSPACE_CONFIG", ":4096:8")
     try:
         if threads is not None:
             torch.set_num_threads(int(threads))
@@ -254,9 +313,14 @@ def train_detector(
     ValueError
         When the training windows hold no positive or no negative window.
     """
+    import torch
+
+    from segdmp.cnn._model import InsertionCNN
+
     if not val_demos:
         raise ValueError("train_detector needs validation demonstrations for early stopping")
-    with _torch_settings(config.threads):
+    device = resolve_device(config.device)
+    with _torch_settings(config.threads, device):
         torch.manual_seed(config.seed)
         model = InsertionCNN(config.trunk_filters, config.head_filters)
         model.set_normalisation(*signal_statistics(train_demos))
@@ -267,11 +331,12 @@ def train_detector(
                 f"{len(windows.negatives)} negative windows; eq. 15 needs both"
             )
         generator = torch.Generator().manual_seed(config.seed)
+        model.to(device)
         optimiser = torch.optim.Adam(model.parameters(), lr=config.learning_rate)
         half = config.batch_size // 2
         history: list[dict] = []
         best_key, best_epoch = (-math.inf,) * 3, 0
-        best_state = copy.deepcopy(model.state_dict())
+        best_state = {k: v.detach().cpu().clone() for k, v in model.state_dict().items()}
         step = 0
         stopped = "max_epochs"
         start = time.perf_counter()
@@ -294,7 +359,7 @@ def train_detector(
                     rows = np.concatenate(
                         [windows.positives[pick_pos.numpy()], windows.negatives[pick_neg.numpy()]]
                     )
-                    x, labels, targets = windows.batch(rows)
+                    x, labels, targets = (t.to(device) for t in windows.batch(rows))
                     logits, location = model(x)
                     loss = _loss(logits, location, labels, targets, config.localisation_weight)
                     optimiser.zero_grad()
@@ -322,7 +387,9 @@ def train_detector(
                     bar.set_postfix(val_loss=f"{val_loss:.3f}", f1=f"{key[0]:.2f}")
                 if key > best_key:
                     best_key, best_epoch = key, epoch
-                    best_state = copy.deepcopy(model.state_dict())
+                    best_state = {
+                        k: v.detach().cpu().clone() for k, v in model.state_dict().items()
+                    }
                 elif epoch - best_epoch >= config.patience:
                     stopped = "early_stopping"
                     break
@@ -333,6 +400,7 @@ def train_detector(
         finally:
             if bar is not None:
                 bar.close()
+        model.cpu()
         model.load_state_dict(best_state)
         model.eval()
         _, val_scores = validation_report(model, val_demos, config.localisation_weight)

@@ -1,4 +1,4 @@
-"""Windows over a demonstration and their labels (paper Sec. IV-A, eq. 15).
+"""Windows over a demonstration and their labels (paper Sec. IV-A, eq. 15). Pure numpy.
 
 A demonstration's signals ``X`` (N x 9: ``Fx Fy Fz Tx Ty Tz Vx Vy Vz``) are cut into windows of
 ``W = 1000`` samples (8 s at 125 Hz) with a stride of 10 samples. Window ``i`` starts at
@@ -16,6 +16,8 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = [
+    "SIGNAL_NAMES",
+    "N_SIGNALS",
     "WINDOW_SAMPLES",
     "WINDOW_STRIDE",
     "POSITIVE_COVERAGE",
@@ -27,6 +29,9 @@ __all__ = [
     "window_labels",
 ]
 
+SIGNAL_NAMES = ("Fx", "Fy", "Fz", "Tx", "Ty", "Tz", "Vx", "Vy", "Vz")
+"""Input channels: tool-frame force (N) and torque (N m), base-frame TCP velocity (m/s)."""
+N_SIGNALS = len(SIGNAL_NAMES)
 WINDOW_SAMPLES = 1000
 """Window length, samples (8 s at 125 Hz), the CNN's input length."""
 WINDOW_STRIDE = 10

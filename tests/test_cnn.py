@@ -256,3 +256,14 @@ def test_cnn_detector_interface():
     demo = synthetic_teach("usb", seed=2)
     assert np.array_equal(detector.detect(demo), detector.detection(demo).segments)
     assert detector.settings()["architecture"]["head_filters"] == 2
+
+
+def test_a_recording_at_another_rate_is_refused():
+    model = cnn.InsertionCNN((4, 4, 4), head_filters=2)
+    demo = synthetic_teach("usb", seed=1)
+    slow = demo.replace(t_s=demo.t_s * 2.0)  # 62.5 Hz
+    with pytest.raises(DemonstrationError, match=r"62.5 Hz; the detector reads 125 Hz"):
+        cnn.detect_insertions(model, slow)
+    in_ms = demo.replace(t_s=demo.t_s * 1000.0)
+    with pytest.raises(DemonstrationError, match="time_unit='ms'"):
+        cnn.detect_insertions(model, in_ms)

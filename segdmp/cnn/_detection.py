@@ -26,7 +26,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from segdmp.cnn._windows import N_SIGNALS, POSITIVE_COVERAGE, insertion_coverage
-from segdmp.data import Demonstration, DemonstrationError
+from segdmp.data import SAMPLE_RATE_HZ, Demonstration, DemonstrationError
 
 __all__ = [
     "DETECTION_THRESHOLD",
@@ -94,11 +94,21 @@ def demonstration_signals(demo) -> np.ndarray:
     ----------
     demo : Demonstration, WrenchLog or (N, 9) array
         Anything with a ``cnn_signals()`` method (:class:`segdmp.data.Demonstration`,
-        :class:`segdmp.io.WrenchLog`), or the signals themselves.
+        :class:`segdmp.io.WrenchLog`), or the signals themselves (taken to be at 125 Hz).
+
+    Raises
+    ------
+    DemonstrationError
+        Signals of the wrong shape, NaN, or a recording whose times
+        (:func:`segdmp.io.check_time_scale`) are not 125 Hz within 1 %: the windows are 1000
+        samples because they are 8 s at 125 Hz.
     """
     if hasattr(demo, "cnn_signals"):
-        signals = np.asarray(demo.cnn_signals())
         where = getattr(demo, "source", "demonstration")
+        t_s = getattr(demo, "t_s", None)
+        if t_s is not None and len(t_s) > 1:
+            _check_rate(np.asarray(t_s, dtype=np.float64), where)
+        signals = np.asarray(demo.cnn_signals())
     else:
         signals = np.asarray(demo)
         where = "signals"
@@ -118,6 +128,19 @@ def check_merge_settings(threshold: float, min_windows: int) -> None:
         raise ValueError(f"threshold must be in [0, 1), got {threshold}")
     if int(min_windows) != min_windows or min_windows < 1:
         raise ValueError(f"min_windows must be an integer >= 1, got {min_windows}")
+
+
+def _check_rate(t_s: np.ndarray, where: str) -> None:
+    from segdmp.io import check_time_scale
+
+    check_time_scale(t_s, where, "t_s")
+    rate = 1.0 / float(np.median(np.diff(t_s)))
+    if abs(rate / SAMPLE_RATE_HZ - 1.0) > 0.01:
+        raise DemonstrationError(
+            f"{where}: sampled at {rate:.4g} Hz; the detector reads {SAMPLE_RATE_HZ:g} Hz signals "
+            "(a window is 8 s = 1000 samples); resample it first (segdmp.io.resample_uniform, "
+            "or read a CSV with segdmp.io.read_wrench_log)"
+        )
 
 
 def _merge_groups(seg: np.ndarray) -> list[np.ndarray]:

@@ -483,8 +483,9 @@ def evaluate_detectors(
 
 def comparison_table(scores: Mapping[str, DetectionScores]) -> str:
     """One row per detector: IoU (headline) and paper-rule rates, F1 and timing errors."""
+    width = max([len("detector"), *map(len, scores)]) + 2
     header = (
-        f"{'detector':<26}{'IoU recall':>11}{'IoU prec.':>10}{'IoU F1':>8}"
+        f"{'detector':<{width}}{'IoU recall':>11}{'IoU prec.':>10}{'IoU F1':>8}"
         f"{'paper rec.':>11}{'paper prec.':>12}{'start err med/p90':>19}{'end err med/p90':>17}"
     )
     lines = [header, "-" * len(header)]
@@ -492,11 +493,14 @@ def comparison_table(scores: Mapping[str, DetectionScores]) -> str:
     def num(x: float) -> str:
         return "n/a" if math.isnan(x) else f"{x:.3f}"
 
+    def pair(a: float, b: float) -> str:
+        return "n/a" if math.isnan(a) else f"{a:.2f}/{b:.2f} s"
+
     for name, s in scores.items():
-        start = f"{_seconds(s.median_start_error_s)}/{_seconds(s.p90_start_error_s)}"
-        end = f"{_seconds(s.median_end_error_s)}/{_seconds(s.p90_end_error_s)}"
         lines.append(
-            f"{name:<26}{num(s.iou_recall):>11}{num(s.iou_precision):>10}{num(s.iou_f1):>8}"
-            f"{num(s.recall):>11}{num(s.precision):>12}{start:>19}{end:>17}"
+            f"{name:<{width}}{num(s.iou_recall):>11}{num(s.iou_precision):>10}"
+            f"{num(s.iou_f1):>8}{num(s.recall):>11}{num(s.precision):>12}"
+            f"{pair(s.median_start_error_s, s.p90_start_error_s):>19}"
+            f"{pair(s.median_end_error_s, s.p90_end_error_s):>17}"
         )
     return "\n".join(lines)

@@ -190,11 +190,13 @@ def check_time_scale(t_s: np.ndarray, where: str, column: str = "timestamp") -> 
     if step <= _MAX_STEP_S and duration <= _MAX_DURATION_S:
         return
     guess = _guess_unit(step)
-    hint = (
-        f"if the stamps are in {guess}, pass time_unit={guess!r}"
-        if guess not in (None, "s")
-        else "check the column"
-    )
+    if guess in (None, "s"):
+        hint = "check the column"
+    else:
+        hint = (
+            f"they look like {guess}: divide by {TIME_UNITS[guess]:g} (the readers take "
+            f"time_unit={guess!r})"
+        )
     raise DemonstrationError(
         f"{where}: column {column!r}: a median step of {step:.6g} s ({1 / step:.3g} Hz) over "
         f"{duration:.6g} s is no demonstration's time scale (at least 1 Hz, at most 24 h); "

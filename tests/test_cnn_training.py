@@ -87,7 +87,7 @@ def test_training_is_deterministic_and_learns(train_demos, val_demos):
 def test_early_stopping_keeps_the_best_epoch(train_demos, val_demos):
     config = cnn.TrainingConfig(seed=0, max_epochs=6, patience=1, learning_rate=0.05, **TINY)
     result = cnn.train_detector(train_demos, val_demos, config, progress=False)
-    keys = [(h["val_f1"], h["val_iou_f1"], -h["val_loss"]) for h in result.history]
+    keys = [(h["val_iou_f1"], h["val_f1"], -h["val_loss"]) for h in result.history]
     assert result.best_epoch == max(range(len(keys)), key=keys.__getitem__) + 1
     if result.stopped_because == "early_stopping":
         assert len(keys) == result.best_epoch + 1
@@ -95,7 +95,7 @@ def test_early_stopping_keeps_the_best_epoch(train_demos, val_demos):
     val_loss, scores = cnn.validation_report(result.model, val_demos)
     best = result.history[result.best_epoch - 1]
     assert val_loss == pytest.approx(best["val_loss"], rel=1e-5)
-    assert cnn.selection_key(scores, val_loss)[:2] == (best["val_f1"], best["val_iou_f1"])
+    assert cnn.selection_key(scores, val_loss)[:2] == (best["val_iou_f1"], best["val_f1"])
 
 
 _SCORES = dict(
@@ -140,8 +140,10 @@ def test_selection_prefers_detections_over_loss():
     perfect_but_lossy = cnn.selection_key(scores(1.0, 1.0, 0.8), val_loss=0.05)
     low_loss_late_starts = cnn.selection_key(scores(0.82, 0.82, 0.8), val_loss=0.02)
     assert perfect_but_lossy > low_loss_late_starts
-    # equal detections: the better IoU, then the lower loss wins
-    assert cnn.selection_key(scores(1, 1, 0.9), 0.05) > cnn.selection_key(scores(1, 1, 0.8), 0.01)
+    # the strict rule first: better IoU detections win over better paper-rule ones
+    assert cnn.selection_key(scores(0.9, 0.9, 0.9), 0.05) > cnn.selection_key(
+        scores(1, 1, 0.8), 0.01
+    )
     assert cnn.selection_key(scores(1, 1, 0.9), 0.01) > cnn.selection_key(scores(1, 1, 0.9), 0.05)
     # nothing to detect and nothing detected scores 0, not nan
     assert cnn.selection_key(scores(float("nan"), float("nan"), float("nan")), 0.1)[0] == 0.0

@@ -111,7 +111,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="the CNN and three baselines on a split: IoU and paper-rule rates, timing errors",
         description="Score the CNN and three baselines (a window before each gripper release, "
         "a force threshold, gradient boosting on window statistics; each tuned on --fit-split) "
-        "on a split. The headline is IoU >= 0.5; the paper's rule (detection covers > 50 %% of "
+        "on a split. The headline is IoU >= 0.5; the paper's rule (detection covers > 50 % of "
         "the insertion) is beside it. Any split name works (test, val, test-ood, ...).",
     )
     ev.add_argument("--dataset", type=_name, default="insertion-v1", help="dataset name")

@@ -15,14 +15,13 @@
   epochs of ``steps_per_epoch`` batches (per batch), so the last epochs take small steps and
   the network settles instead of jumping between epochs.
 - Model selection on the validation demonstrations after every epoch, with the
-  whole-demonstration pass the deployed detector uses: the epoch with the best detection F1 by
-  the paper's rule, ties broken by the F1 at IoU >= 0.5 and then by the lower validation loss
-  (the same loss, every labelled window, the two classes weighted equally). Selecting on the
-  loss alone kept an epoch whose windows scored well but whose merged insertions started late
-  (validation recall 0.82 where neighbouring epochs had 1.0): the loss is mostly the
-  classification term, the detections are what the network is for. Training stops after
-  ``patience`` epochs without a better epoch, at ``max_epochs``, or at the time budget, and the
-  best epoch's weights are returned.
+  whole-demonstration pass the deployed detector uses: the epoch with the best detection F1 at
+  IoU >= 0.5 (the headline rule of :mod:`segdmp.cnn._evaluation`), ties broken by the F1 under
+  the paper's rule and then by the lower validation loss (the same loss, every labelled window,
+  the two classes weighted equally). The loss is mostly the classification term of single
+  windows and can favour an epoch whose merged insertions start late; the detections are what
+  the network is for. Training stops after ``patience`` epochs without a better epoch, at
+  ``max_epochs``, or at the time budget, and the best epoch's weights are returned.
 - Deterministic: the seed fixes initialisation and sampling; torch's deterministic algorithms are
   switched on and the thread count is set for the run (both restored afterwards).
 - Device: ``"cpu"``, ``"cuda"`` (``"cuda:N"``) or ``"auto"`` (a GPU when torch sees one, else
@@ -267,10 +266,10 @@ def _f1(recall: float, precision: float) -> float:
 
 
 def selection_key(scores: DetectionScores, val_loss: float) -> tuple[float, float, float]:
-    """Larger is better: (paper-rule F1, IoU F1, -validation loss), compared in that order."""
+    """Larger is better: (IoU F1, paper-rule F1, -validation loss), compared in that order."""
     return (
-        _f1(scores.recall, scores.precision),
         _f1(scores.iou_recall, scores.iou_precision),
+        _f1(scores.recall, scores.precision),
         -val_loss,
     )
 
@@ -379,12 +378,12 @@ def train_detector(
                         "val_loss": val_loss,
                         "val_recall": scores.recall,
                         "val_precision": scores.precision,
-                        "val_f1": key[0],
-                        "val_iou_f1": key[1],
+                        "val_iou_f1": key[0],
+                        "val_f1": key[1],
                     }
                 )
                 if bar is not None:
-                    bar.set_postfix(val_loss=f"{val_loss:.3f}", f1=f"{key[0]:.2f}")
+                    bar.set_postfix(val_loss=f"{val_loss:.3f}", iou_f1=f"{key[0]:.2f}")
                 if key > best_key:
                     best_key, best_epoch = key, epoch
                     best_state = {

@@ -108,8 +108,8 @@ def test_window_features_by_hand():
 
 
 def test_gradient_boosting_is_seeded_deterministic_and_finds_insertions(demos):
-    first = cnn.fit_window_features(demos, seed=1, max_iter=20)
-    again = cnn.fit_window_features(demos, seed=1, max_iter=20)
+    first = cnn.fit_window_features(demos, seed=1, max_iter=60)
+    again = cnn.fit_window_features(demos, seed=1, max_iter=60)
     demo = demos[0]
     a, b = first.detection(demo), again.detection(demo)
     assert np.array_equal(a.p_insertion, b.p_insertion)

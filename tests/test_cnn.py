@@ -121,6 +121,18 @@ def test_whole_demo_pass_exact_for_any_length(n_samples, seed):
     assert torch.allclose(location, ref_location, atol=1e-5)
 
 
+@pytest.mark.parametrize("stride", [1, 7, 16, 25])
+def test_whole_demo_pass_is_exact_for_other_strides(stride):
+    model = _randomised(cnn.InsertionCNN((4, 6, 8), head_filters=4), stride)
+    x = torch.from_numpy(np.random.default_rng(stride).normal(0, 2, (1100, 9)).astype("f4"))
+    with torch.no_grad():
+        starts, logits, location = model.scan(x, stride)
+        ref_logits, ref_location = model(torch.stack([x[n : n + 1000] for n in starts]))
+    assert np.array_equal(starts, np.arange(0, 101, stride))
+    assert torch.allclose(logits, ref_logits, atol=1e-5)
+    assert torch.allclose(location, ref_location, atol=1e-5)
+
+
 def test_scan_refuses_training_mode_and_bad_shapes():
     model = cnn.InsertionCNN((4, 4, 4), head_filters=2)
     with pytest.raises(RuntimeError, match="eval mode"):

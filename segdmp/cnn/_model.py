@@ -36,6 +36,7 @@ convolution with an ``L``-wide kernel over the whole-demo map: its output at ind
 ``(n - o) / s`` is the linear layer applied to exactly that window's features. Batch norm is
 folded into the convolutions (``w' = w g / sqrt(var + eps)``, ``b' = (b - mean) g /
 sqrt(var + eps) + beta``); the difference from the window-by-window result is float rounding.
+``bench/cnn_speed.py`` times both on a 60 s demonstration.
 """
 
 from __future__ import annotations

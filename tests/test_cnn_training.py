@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import shutil
 
 import numpy as np
 import pytest
@@ -389,10 +388,10 @@ def test_cli_train_and_evaluate(small_dataset, tmp_path, capsys, monkeypatch):
     args = ["cnn", "evaluate", "--data", str(small_dataset), "--weights", str(weights)]
     assert main(args + ["--split", "val", "--no-baselines", "--json"]) == 0
     assert list(json.loads(capsys.readouterr().out)["detectors"]) == ["CNN"]
-    shutil.copytree(small_dataset / "test", tmp_path / "other" / "test-ood")
-    args = ["cnn", "evaluate", "--data", str(tmp_path / "other"), "--split", "test-ood"]
-    assert main(args + ["--weights", str(weights), "--no-baselines", "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["n_true"] == expected  # any split name
+    # a split the dataset's recipe does not have is refused by name
+    args = ["cnn", "evaluate", "--data", str(small_dataset), "--split", "test-ood"]
+    assert main(args + ["--weights", str(weights), "--no-baselines", "--json"]) == 2
+    assert "no split 'test-ood'" in capsys.readouterr().err
     assert main(["cnn", "evaluate", "--data", str(tmp_path / "x"), "--weights", str(weights)]) == 2
     assert "manifest.json" in capsys.readouterr().err
     args = ["cnn", "train", "--data", str(small_dataset / "val"), "--out", str(tmp_path / "v.pt")]

@@ -181,7 +181,7 @@ def test_recording_survives_save_and_load(usb_demo, tmp_path):
 
 @pytest.fixture(scope="module")
 def usb_replay(usb_demo) -> sim.ExecutionOutcome:
-    return sim.replay(usb_demo)
+    return sim.replay(usb_demo, force_control=False)
 
 
 def test_replay_of_own_demonstration_succeeds(usb_replay):
@@ -228,7 +228,7 @@ def test_execute_runs_a_dmp_pose_trajectory_like_a_replay(usb_demo, usb_replay):
 
 def test_replay_shifted_one_mm_sideways_fails_on_the_rim(usb_demo):
     offset = np.array(usb_demo.metadata["goal_offset_m"]) + [0.0, 0.001, 0.0]
-    outcome = sim.replay(usb_demo, goal_offset_m=offset)
+    outcome = sim.replay(usb_demo, goal_offset_m=offset, force_control=False)
     assert not outcome.success
     assert outcome.failure in ("stuck_on_rim", "jammed"), outcome.to_dict()
 
@@ -311,7 +311,7 @@ def test_replay_pushes_through_a_stall_the_human_pushed_through():
     # the stiff replay needs ~50 N there, and a protective stop at 50 N ended it on the rim
     demo = sim.teach("pipe", seed=4)
     assert demo.metadata["outcome"]["peak_force_N"] > 30.0
-    outcome = sim.replay(demo)
+    outcome = sim.replay(demo, force_control=False)
     assert outcome.success, outcome.to_dict()
     assert 50.0 < outcome.peak_force_N < sim.PART_FORCE_LIMIT_N
 
@@ -333,5 +333,5 @@ def test_the_human_lets_go_only_once_the_part_rests_on_the_seat():
 def test_pipe_shifted_one_mm_fails():
     demo = sim.teach("pipe", seed=0)
     offset = np.array(demo.metadata["goal_offset_m"]) + [0.0, 0.001, 0.0]
-    outcome = sim.replay(demo, goal_offset_m=offset)
+    outcome = sim.replay(demo, goal_offset_m=offset, force_control=False)
     assert outcome.failure in ("stuck_on_rim", "jammed"), outcome.to_dict()

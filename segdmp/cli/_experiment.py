@@ -52,7 +52,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--no-speed-factors", action="store_true", help="replay every phase at demo speed"
     )
     pipeline.add_argument(
-        "--no-force-control", action="store_true", help="no force P-controller (eqs. 13-14)"
+        "--no-force-control",
+        action="store_true",
+        help="replay the insertion stiffly, without the force P-controller (eqs. 13-14)",
     )
     pipeline.add_argument("--out", default="build/pipeline", help="report folder")
     pipeline.add_argument("--no-render", action="store_true", help="skip the meshcat page")
@@ -76,6 +78,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help=f"offsets along each axis, within +-{_MAX_OFFSET_MM:g} mm (default: 0 +-5 +-10 +-15)",
     )
     general.add_argument("--axes", nargs="+", default=["x", "y"], choices=("x", "y"))
+    general.add_argument(
+        "--no-force-control",
+        action="store_true",
+        help="replay the insertion stiffly, without the force P-controller (eqs. 13-14)",
+    )
     general.add_argument("--out", default="build/generalization", help="folder for JSON + plot")
     general.add_argument("--json", action="store_true", help="print the records as JSON")
     add_cluster_arguments(general)
@@ -178,6 +185,7 @@ def run_generalization_command(args: argparse.Namespace) -> int:
             progress=wants_progress(args),
             jobs=args.jobs,
             scheduler=args.scheduler,
+            force_control=not args.no_force_control,
         )
     except ClusterError as err:
         raise CommandError(str(err)) from err

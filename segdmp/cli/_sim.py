@@ -79,7 +79,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     teach.set_defaults(func=run_teach)
 
     replay = subparsers.add_parser(
-        "replay", help="replay a demonstration's TCP path and gripper events in the cell"
+        "replay",
+        help="replay a demonstration's TCP path and gripper events in the cell, with force "
+        "control in the insertion",
     )
     replay.add_argument("demo", type=Path, nargs="?", help="demonstration file (.npz)")
     replay.add_argument(
@@ -94,7 +96,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--controller",
         default="track",
         metavar="NAME",
-        help="registered controller that follows the path (default: track; see --list-controllers)",
+        help="registered controller that follows the path (default: track, with force control "
+        "in the insertion; see --list-controllers)",
+    )
+    replay.add_argument(
+        "--no-force-control",
+        action="store_true",
+        help="replay the insertion stiffly, without the force P-controller (eqs. 13-14)",
     )
     replay.add_argument(
         "--plugin",
@@ -207,7 +215,12 @@ def run_replay(args: argparse.Namespace) -> int:
         extra = zip(config.goal_offset_m, args.goal_offset_mm, strict=True)
         offset = [recorded + v / 1000.0 for recorded, v in extra]
     try:
-        outcome = sim.replay(demo, goal_offset_m=offset, controller=args.controller)
+        outcome = sim.replay(
+            demo,
+            goal_offset_m=offset,
+            controller=args.controller,
+            force_control=not args.no_force_control,
+        )
     except ValueError as err:
         raise CommandError(f"{args.demo}: {err}") from err
     summary = outcome.to_dict()

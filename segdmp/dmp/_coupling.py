@@ -198,6 +198,10 @@ class ForceCoupling:
                 f"ForceCoupling window ends before it starts: {self.start_s} > {self.end_s}"
             )
 
+    def within(self, start_s: float | None, end_s: float | None) -> ForceCoupling:
+        """The same gains, acting only from ``start_s`` to ``end_s`` (e.g. the insertion)."""
+        return dataclasses.replace(self, start_s=start_s, end_s=end_s)
+
     def active(self, t_s: float) -> bool:
         """Is the controller on at trajectory time ``t_s``?"""
         return (self.start_s is None or t_s >= self.start_s) and (

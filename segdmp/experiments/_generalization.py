@@ -4,8 +4,9 @@ A USB insertion is taught once. The insertion target (the socket rig) is then mo
 steps along x and along y of the robot base frame (0, +-5, +-10, +-15 mm), and both primitives
 are replayed: the segmented one with only its insertion segment moved (the insertion approach
 retargeted, see :mod:`segdmp.experiments._task_primitive`), the regular one with its goal moved
-by the same offset. Both run at the demonstrated speed and without force control, so the only
-difference is segmentation.
+by the same offset. Both run at the demonstrated speed and, as every execution of the kit, with
+the force P-controller of eqs. 13-14 during their insertion phase (``force_control=False``: the
+stiff replay), so the only difference is segmentation.
 
 For each run the record holds the outcome, the peak part-fixture contact force and the
 insertion path error: the largest distance from the executed TCP path during the insertion
@@ -78,10 +79,14 @@ def execute_primitive(
     offset_m,
     yaw_rad: float = 0.0,
     speed_factors=None,
-    force_control=None,
+    force_control=True,
     seed: int = 0,
 ):
     """Generalize ``primitive`` to the moved target, run it in the cell, measure the insertion.
+
+    ``force_control``: True (default) runs the force P-controller (eqs. 13-14, default gains)
+    during the moved primitive's insertion phase and position control elsewhere; a
+    :class:`segdmp.dmp.ForceCoupling` is used as given; False runs the stiff replay.
 
     Returns
     -------
@@ -95,6 +100,7 @@ def execute_primitive(
 
     moved = primitive.generalized(offset_m, yaw_rad)
     rollout = moved.rollout(speed_factors)
+    start_s, end_s = moved.phase_windows_s(speed_factors)["insertion"]
     outcome = sim.execute(
         (rollout.t, rollout.positions, rollout.quaternions),
         moved.event_times(speed_factors),
@@ -103,8 +109,8 @@ def execute_primitive(
         goal_yaw_rad=yaw_rad,
         force_control=force_control,
         seed=seed,
+        insertion_window_s=(start_s, end_s),
     )
-    start_s, end_s = moved.phase_windows_s(speed_factors)["insertion"]
     recording = outcome.recording
     executed = np.zeros((0, 3))
     if recording is not None:
@@ -118,12 +124,16 @@ def execute_primitive(
     return outcome, error, executed
 
 
-def _replay(primitive: TaskPrimitive, task: str, offset_m: np.ndarray, seed: int):
+def _replay(
+    primitive: TaskPrimitive, task: str, offset_m: np.ndarray, seed: int, force_control: bool
+):
     """One replay of Experiment 2: a pure task for :class:`segdmp._parallel.WorkPool`.
 
     Returns only what a record needs (small enough to travel back from a remote worker).
     """
-    outcome, error, executed = execute_primitive(primitive, task, offset_m, seed=seed)
+    outcome, error, executed = execute_primitive(
+        primitive, task, offset_m, seed=seed, force_control=force_control
+    )
     return bool(outcome.success), outcome.failure, error, float(outcome.peak_force_N), executed
 
 
@@ -138,6 +148,7 @@ def run_generalization(
     progress: bool = False,
     jobs: int = 1,
     scheduler: str | None = None,
+    force_control: bool = True,
 ) -> tuple[Demonstration, list[GeneralizationRecord]]:
     """Teach once (or use ``demo``), then replay both methods at every offset.
 
@@ -147,6 +158,9 @@ def run_generalization(
         The taught insertion; default ``segdmp.sim.teach(task, seed=seed)``.
     progress : bool
         Show a tqdm bar over the replays.
+    force_control : bool
+        Run each replay's insertion phase under the force P-controller (eqs. 13-14; the
+        default) or stiff throughout (False).
     jobs, scheduler
         Where the replays run (:class:`segdmp._parallel.WorkPool`): in this process
         (``jobs=1``), on a local Dask cluster of ``jobs`` workers, or on the cluster at
@@ -174,11 +188,13 @@ def run_generalization(
     # Reach the cluster first: a wrong address fails at once, not after the teaching.
     with WorkPool(jobs=jobs, scheduler=scheduler) as pool:
         return _teach_and_replay(
-            pool, demo, task, seed, offsets_mm, axes, methods, n_kernels, progress
+            pool, demo, task, seed, offsets_mm, axes, methods, n_kernels, progress, force_control
         )
 
 
-def _teach_and_replay(pool, demo, task, seed, offsets_mm, axes, methods, n_kernels, progress):
+def _teach_and_replay(
+    pool, demo, task, seed, offsets_mm, axes, methods, n_kernels, progress, force_control
+):
     """The body of :func:`run_generalization`, its replays on ``pool``."""
     from segdmp import sim
 
@@ -198,6 +214,7 @@ def _teach_and_replay(pool, demo, task, seed, offsets_mm, axes, methods, n_kerne
             task,
             np.zeros(3) if axis is None else _AXES[axis] * offset_mm / 1000.0,
             seed,
+            bool(force_control),
         )
         for method, offset_mm, axis in runs
     ]

@@ -19,7 +19,6 @@ import numpy as np
 
 from segdmp._atomic import atomic_write_bytes, atomic_write_text
 from segdmp.data import Demonstration
-from segdmp.dmp import ForceCoupling
 from segdmp.experiments._generalization import execute_primitive
 from segdmp.experiments._task_primitive import DEFAULT_SPEED_FACTORS, learn_segmented
 from segdmp.segment import PHASE_NAMES, TaskSegmentation, ground_truth_detector, segment_task
@@ -190,7 +189,8 @@ def run_pipeline(
     speed_factors : mapping, optional
         Per-phase speed (default :data:`DEFAULT_SPEED_FACTORS`); None replays at demo speed.
     force_control : bool
-        Apply the paper's force P-controller (eqs. 13-14) during the insertion phase.
+        Apply the paper's force P-controller (eqs. 13-14) during the insertion phase (default);
+        False replays stiffly.
     out_dir : path, optional
         Folder for ``summary.json``, ``phases.png``, ``paths.png`` and ``execution.html``.
     progress : callable, optional
@@ -213,10 +213,6 @@ def run_pipeline(
     detect = timed("detect", make_detector, detector, weights)
     segmentation = timed("segment", segment_task, demo, detect)
     primitive = timed("learn", learn_segmented, demo, segmentation, n_kernels)
-    control = None
-    if force_control:
-        start_s, end_s = primitive.phase_windows_s(speed_factors)["insertion"]
-        control = ForceCoupling(start_s=start_s, end_s=end_s)
     outcome, error, _ = timed(
         "execute",
         execute_primitive,
@@ -225,7 +221,7 @@ def run_pipeline(
         offset,
         yaw_rad,
         speed_factors,
-        control,
+        bool(force_control),
         seed=seed,
     )
     if progress:

@@ -79,10 +79,11 @@ from segdmp.sim._controllers import (
     ReferenceTrajectory,
     TrajectoryTracker,
     controller_factory,
+    force_controlled,
     register_controller,
 )
 from segdmp.sim._episode import Command, Controller, Monitor, Observation, run_episode
-from segdmp.sim._execute import execute, gripper_events_of, replay
+from segdmp.sim._execute import execute, gripper_events_of, insertion_window_of, replay
 from segdmp.sim._grasp import GraspModel
 from segdmp.sim._human import DemonstratorStyle, HumanTeacher
 from segdmp.sim._monitors import GroundTruthLabels, OutcomeMonitor
@@ -124,6 +125,7 @@ __all__ = [
     "CONTROLLERS",
     "register_controller",
     "controller_factory",
+    "force_controlled",
     "OutcomeMonitor",
     "GroundTruthLabels",
     "DemonstratorStyle",
@@ -135,6 +137,7 @@ __all__ = [
     "WORKPIECES",
     "execute",
     "gripper_events_of",
+    "insertion_window_of",
     "render_still",
     "replay",
     "teach",

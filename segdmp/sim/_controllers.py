@@ -33,6 +33,7 @@ __all__ = [
     "CONTROLLERS",
     "register_controller",
     "controller_factory",
+    "force_controlled",
 ]
 
 SETTLE_S = 0.5
@@ -110,6 +111,22 @@ def _validate_events(events) -> tuple[GripperEvent, ...]:
     return parsed
 
 
+def _validate_window(window) -> tuple[float, float] | None:
+    if window is None:
+        return None
+    try:
+        start, end = (float(v) for v in window)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"insertion_window_s must be (start_s, end_s) or None, got {window!r}"
+        ) from None
+    if not (np.isfinite(start) and np.isfinite(end)) or end < start:
+        raise ValueError(
+            f"insertion_window_s = ({start}, {end}): must be finite with start_s <= end_s"
+        )
+    return start, end
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
 class ReferenceTrajectory:
     """A TCP pose trajectory on the 125 Hz grid with its gripper events: what to follow.
@@ -117,7 +134,9 @@ class ReferenceTrajectory:
     Build it with :meth:`of`. Attributes: ``t_s`` (N,), ``position_m`` (N, 3),
     ``quaternion_wxyz`` (N, 4) and ``rotation`` (N, 3, 3), base frame; ``gripper_events``,
     :class:`segdmp.segment.GripperEvent` on the trajectory's clock; ``settle_s``, how long the
-    last pose is held before the outcome is judged.
+    last pose is held before the outcome is judged; ``insertion_window_s``, the
+    ``(start_s, end_s)`` of the insertion on the trajectory's clock (None: the trajectory has
+    none), where the force controller acts.
     """
 
     t_s: np.ndarray
@@ -126,15 +145,30 @@ class ReferenceTrajectory:
     rotation: np.ndarray
     gripper_events: tuple[GripperEvent, ...]
     settle_s: float = SETTLE_S
+    insertion_window_s: tuple[float, float] | None = None
 
     @classmethod
-    def of(cls, trajectory, gripper_events: Sequence = (), settle_s: float = SETTLE_S):
+    def of(
+        cls,
+        trajectory,
+        gripper_events: Sequence = (),
+        settle_s: float = SETTLE_S,
+        insertion_window_s: tuple[float, float] | None = None,
+    ):
         """Validate and resample a trajectory (see :func:`segdmp.sim.execute`)."""
         if not np.isfinite(settle_s) or not 0.0 <= settle_s <= 60.0:
             raise ValueError(f"settle_s must be in [0, 60] s, got {settle_s}")
         t, pos, quat = _resample(*_as_pose_trajectory(trajectory))
         rotation = np.array([quaternion.to_matrix(q) for q in quat])
-        return cls(t, pos, quat, rotation, _validate_events(gripper_events), float(settle_s))
+        return cls(
+            t,
+            pos,
+            quat,
+            rotation,
+            _validate_events(gripper_events),
+            float(settle_s),
+            _validate_window(insertion_window_s),
+        )
 
     @property
     def duration_s(self) -> float:
@@ -279,10 +313,21 @@ def controller_factory(name: str) -> ControllerFactory:
         ) from None
 
 
-def _force_controlled(reference: ReferenceTrajectory) -> ForceControlled:
-    """Track the path with the paper's force P-controller (eqs. 13-14, default gains)."""
-    return ForceControlled(TrajectoryTracker(reference), ForceCoupling())
+def force_controlled(
+    reference: ReferenceTrajectory, coupling: ForceCoupling | None = None
+) -> ForceControlled | TrajectoryTracker:
+    """Track the path, with the force P-controller (eqs. 13-14) in the insertion window.
+
+    ``coupling`` (default gains when None) acts in ``reference.insertion_window_s``; a
+    reference without an insertion is tracked by position throughout.
+    """
+    if reference.insertion_window_s is None:
+        return TrajectoryTracker(reference)
+    coupling = (ForceCoupling() if coupling is None else coupling).within(
+        *reference.insertion_window_s
+    )
+    return ForceControlled(TrajectoryTracker(reference), coupling)
 
 
 register_controller("track", TrajectoryTracker)
-register_controller("force-control", _force_controlled)
+register_controller("force-control", force_controlled)

@@ -1,10 +1,17 @@
 """Running a pose trajectory in the cell (a DMP rollout or a recorded path), with gripper events
-and the paper's optional force P-controller (eqs. 13-14); replaying a demonstration."""
+and the paper's force P-controller (eqs. 13-14) in the insertion; replaying a demonstration.
+
+Execution is the paper's: the insertion is run under force control, every other phase by
+position (``force_control=True``, the default of :func:`execute`, :func:`replay`, the pipeline
+and the experiments); ``force_control=False`` gives the stiff replay to compare with.
+"""
 
 from __future__ import annotations
 
 import dataclasses
 from collections.abc import Sequence
+
+import numpy as np
 
 from segdmp.data import Demonstration
 from segdmp.dmp import ForceCoupling
@@ -18,6 +25,7 @@ from segdmp.sim._controllers import (
     ReferenceTrajectory,
     TrajectoryTracker,
     controller_factory,
+    force_controlled,
 )
 from segdmp.sim._episode import run_episode
 from segdmp.sim._grasp import GraspModel
@@ -25,7 +33,7 @@ from segdmp.sim._monitors import OutcomeMonitor
 from segdmp.sim._outcome import ExecutionOutcome
 from segdmp.sim._sensor import SensorModel
 
-__all__ = ["execute", "replay", "gripper_events_of"]
+__all__ = ["execute", "replay", "gripper_events_of", "insertion_window_of"]
 
 _EXTRA_TIME_S = 60.0
 """A controller may take this much longer than its reference trajectory before it is stopped."""
@@ -37,7 +45,7 @@ def execute(
     task: str | None = None,
     goal_offset_m=(0.0, 0.0, 0.0),
     goal_yaw_rad: float = 0.0,
-    force_control: ForceCoupling | None = None,
+    force_control: bool | ForceCoupling | None = True,
     physics_hz: int = 500,
     sensor: SensorModel | None = None,
     grasp: GraspModel | None = None,
@@ -45,6 +53,7 @@ def execute(
     settle_s: float = SETTLE_S,
     config: CellConfig | None = None,
     controller: str | ControllerFactory = "track",
+    insertion_window_s: tuple[float, float] | None = None,
 ) -> ExecutionOutcome:
     """Run a TCP pose trajectory in a fresh cell and judge the result.
 
@@ -60,10 +69,14 @@ def execute(
     goal_offset_m, goal_yaw_rad
         Where the goal fixture is (the trajectory is not changed: a shifted goal tests a
         primitive's generalization).
-    force_control : segdmp.dmp.ForceCoupling, optional
-        The paper's force P-controller (eqs. 13-14, :class:`~segdmp.sim.ForceControlled`), on
-        the 20 Hz low-passed wrench, while ``force_control.active(t)`` on the trajectory's
-        clock; None runs pure position control.
+    force_control : bool or segdmp.dmp.ForceCoupling
+        True (default): the tracker runs the paper's force P-controller (eqs. 13-14,
+        :class:`~segdmp.sim.ForceControlled`, default gains) during ``insertion_window_s``
+        and by position elsewhere (everywhere when there is no window). A
+        :class:`~segdmp.dmp.ForceCoupling` is used as given (its own ``start_s``/``end_s``
+        window). False or None: stiff position control throughout. Force control wraps the
+        built-in tracker: with another ``controller``, True runs that controller as it is and
+        a ForceCoupling is refused.
     physics_hz, sensor, grasp, seed
         See :class:`CellConfig`; the arm runs with :data:`EXECUTION_GAINS`.
     settle_s : float
@@ -72,16 +85,19 @@ def execute(
         The whole cell instead of ``task``, ``goal_offset_m``, ``goal_yaw_rad``,
         ``physics_hz``, ``sensor``, ``grasp`` and ``seed``, used as given (its gains too).
     controller : str or callable
-        A name of :data:`segdmp.sim.CONTROLLERS` (default ``"track"``, stiff tracking) or a
+        A name of :data:`segdmp.sim.CONTROLLERS` (default ``"track"``, the tracker) or a
         factory ``f(ReferenceTrajectory) -> Controller``. It may take up to 60 s longer than the
         trajectory.
+    insertion_window_s : (start_s, end_s), optional
+        The insertion on the trajectory's clock (a demonstration's labelled insertion, a
+        primitive's insertion phase): where ``force_control=True`` acts.
 
     Returns
     -------
     ExecutionOutcome
         Success or the failure, peak contact force, the insertion path, and the recording.
     """
-    reference = ReferenceTrajectory.of(trajectory, gripper_events, settle_s)
+    reference = ReferenceTrajectory.of(trajectory, gripper_events, settle_s, insertion_window_s)
     if config is None:
         if task is None:
             raise ValueError("execute needs a task (or a config)")
@@ -102,26 +118,30 @@ def execute(
     factory = controller_factory(controller) if isinstance(controller, str) else controller
     if not callable(factory):
         raise TypeError(f"controller must be a registered name or a factory, got {controller!r}")
-    if force_control is not None:
+    name = controller if isinstance(controller, str) else getattr(factory, "__name__", "custom")
+    if isinstance(force_control, ForceCoupling):
         if factory is not TrajectoryTracker:
             raise ValueError("force_control wraps the 'track' controller only")
         made = ForceControlled(TrajectoryTracker(reference), force_control)
+        name = "force-control"
+    elif force_control is None or isinstance(force_control, (bool, np.bool_)):
+        if force_control and factory is TrajectoryTracker:
+            made = force_controlled(reference)
+            name = "force-control" if isinstance(made, ForceControlled) else name
+        else:
+            made = factory(reference)
     else:
-        made = factory(reference)
-    name = controller if isinstance(controller, str) else getattr(factory, "__name__", "custom")
+        raise TypeError(
+            f"force_control must be True, False or a ForceCoupling, got {force_control!r}"
+        )
+    coupling = made.coupling if isinstance(made, ForceControlled) else None
     metadata = {
         "task": config.task,
         "source": "segdmp.sim.execute",
         "goal_offset_m": list(config.goal_offset_m),
         "goal_yaw_rad": config.goal_yaw_rad,
         "controller": name,
-        "force_control": None
-        if force_control is None
-        else (
-            dataclasses.asdict(force_control)
-            if dataclasses.is_dataclass(force_control)
-            else repr(force_control)
-        ),
+        "force_control": None if coupling is None else dataclasses.asdict(coupling),
     }
     cell = Cell(config)
     try:
@@ -143,11 +163,25 @@ def gripper_events_of(demo: Demonstration) -> list[GripperEvent]:
     return [] if demo.gripper_command is None else gripper_events(demo)
 
 
+def insertion_window_of(demo: Demonstration) -> tuple[float, float] | None:
+    """The demonstration's labelled insertion on its clock, ``(start_s, end_s)``: from the
+    first labelled insertion sample to the end of the last one (the release), or None when it
+    has no insertion label."""
+    if demo.insertion_intervals is None:
+        return None
+    intervals = np.asarray(demo.insertion_intervals, dtype=np.int64).reshape(-1, 2)
+    if len(intervals) == 0:
+        return None
+    last = demo.n_samples - 1
+    start, end = int(intervals[:, 0].min()), int(intervals[:, 1].max())
+    return float(demo.t_s[min(start, last)]), float(demo.t_s[min(end, last)])
+
+
 def replay(
     demo: Demonstration,
     goal_offset_m=None,
     goal_yaw_rad: float | None = None,
-    force_control: ForceCoupling | None = None,
+    force_control: bool | ForceCoupling | None = True,
     *,
     physics_hz: int | None = None,
     sensor: SensorModel | None = None,
@@ -164,6 +198,11 @@ def replay(
     sensor noise seeded by ``seed``; any argument given here replaces the recorded value
     (``goal_offset_m`` e.g. the recorded offset plus 1 mm sideways). ``config`` replaces the
     whole cell.
+
+    ``force_control=True`` (default) runs the force P-controller during the demonstration's
+    labelled insertion (:func:`insertion_window_of`) and position control elsewhere; a
+    demonstration without an insertion label is replayed by position. False gives the stiff
+    replay; a :class:`~segdmp.dmp.ForceCoupling` is used as given (see :func:`execute`).
     """
     if config is None:
         try:
@@ -188,4 +227,5 @@ def replay(
         settle_s=settle_s,
         config=config,
         controller=controller,
+        insertion_window_s=insertion_window_of(demo),
     )

@@ -3,6 +3,13 @@
 Each sub-command lives in its own module ``segdmp/cli/_<name>.py`` that defines
 ``register(subparsers)``; heavy libraries (torch, pybullet) are imported inside the command's
 function, so ``segdmp --version`` and ``segdmp --help`` start fast.
+
+No input ends in a traceback. Every option is range-checked at parse time (argparse's one-line
+usage error, exit 2). While a command runs, :func:`main` turns the kit's own errors (its error
+classes, and the ``ValueError``/``TypeError`` the kit's validation raises, which name the file,
+field and problem) and operating-system errors into one line and exit 2; any other exception
+is a bug or an unforeseen input and becomes a short message with exit 70 that points to
+``segdmp --debug ...``, which shows the traceback instead.
 """
 
 from __future__ import annotations
@@ -10,11 +17,18 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import traceback
 from collections.abc import Sequence
+from pathlib import Path
 
 from segdmp._version import __version__
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "CommandError", "EXIT_USAGE", "EXIT_INTERNAL"]
+
+EXIT_USAGE = 2
+"""Exit status of a refused input: a bad option, a file that cannot be read or written."""
+EXIT_INTERNAL = 70
+"""Exit status of an unexpected exception (``EX_SOFTWARE`` of sysexits.h)."""
 
 # One module per command group; each adds its sub-commands to the parser.
 _COMMAND_MODULES = (
@@ -81,6 +95,11 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=_CommandListFormatter,
     )
     parser.add_argument("--version", action="version", version=f"segdmp {__version__}")
+    parser.add_argument(
+        "--debug",
+        action="store_true",
+        help="show the Python traceback of an error instead of a one-line message",
+    )
     subparsers = parser.add_subparsers(title="commands", dest="command", metavar="COMMAND")
     for module_name in _COMMAND_MODULES:
         importlib.import_module(module_name).register(subparsers)
@@ -92,15 +111,71 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()
-        return 2
+        return EXIT_USAGE
+    name = f"segdmp {args.command}"
     try:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
         print("segdmp: interrupted; files already written are complete", file=sys.stderr)
         return 130
-    except CommandError as err:
-        print(f"segdmp {args.command}: {err}", file=sys.stderr)
-        return 2
+    except Exception as err:
+        if args.debug:
+            raise
+        if isinstance(err, CommandError) or _is_kit_error(err):
+            print(f"{name}: {_one_line(err)}", file=sys.stderr)
+            return EXIT_USAGE
+        if isinstance(err, OSError):
+            print(f"{name}: {_os_error(err)}", file=sys.stderr)
+            return EXIT_USAGE
+        if isinstance(err, MemoryError):
+            print(
+                f"{name}: not enough memory ({_one_line(err) or 'MemoryError'}); the input is "
+                "larger than this command can hold",
+                file=sys.stderr,
+            )
+            return EXIT_USAGE
+        words = ["segdmp", "--debug", *(sys.argv[1:] if argv is None else argv)]
+        print(
+            f"{name}: unexpected error ({type(err).__name__}: {_one_line(err)}); this is a "
+            f"bug or an input the kit does not foresee: `{' '.join(words)}` shows the "
+            "traceback",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
+
+
+_PACKAGE = Path(__file__).resolve().parent.parent
+
+
+def _is_kit_error(err: BaseException) -> bool:
+    """Whether ``err`` is one the kit raised on purpose (its message is written for users).
+
+    The kit's own error classes, and ``ValueError``/``TypeError`` raised by a line of the kit
+    (its input validation); not one raised inside numpy, torch or another library.
+    """
+    if type(err).__module__.split(".")[0] == "segdmp":
+        return True
+    if not isinstance(err, ValueError | TypeError):
+        return False
+    frames = traceback.extract_tb(err.__traceback__)
+    if not frames:
+        return False
+    try:
+        Path(frames[-1].filename).resolve().relative_to(_PACKAGE)
+    except ValueError:
+        return False
+    return True
+
+
+def _one_line(err: BaseException) -> str:
+    return " ".join(str(err).split())
+
+
+def _os_error(err: OSError) -> str:
+    reason = err.strerror or _one_line(err)
+    if err.filename is not None:
+        return f"{err.filename}: {reason}"
+    return reason
 
 
 class CommandError(Exception):

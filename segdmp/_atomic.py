@@ -13,7 +13,13 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import IO
 
-__all__ = ["atomic_write", "atomic_write_bytes", "atomic_write_text", "check_writable"]
+__all__ = [
+    "atomic_write",
+    "atomic_write_bytes",
+    "atomic_write_text",
+    "check_writable",
+    "check_writable_folder",
+]
 
 
 @contextlib.contextmanager
@@ -30,8 +36,12 @@ def atomic_write(path: str | os.PathLike, mode: str = "wb") -> Iterator[IO]:
     if mode not in ("wb", "w"):
         raise ValueError(f"atomic_write: mode must be 'wb' or 'w', got {mode!r}")
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as err:
+        # name the file asked for, not the hidden temporary file beside it
+        raise type(err)(err.errno, f"cannot write {path} ({err.strerror or err})") from None
     try:
         # mkstemp makes the file private (0600); give it the permissions open() would.
         umask = os.umask(0)
@@ -63,26 +73,48 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> None:
 def check_writable(path: str | os.PathLike) -> Path:
     """Refuse, before any work is done, a file that could not be written; return it as a Path.
 
-    Probes the nearest existing folder on the way to ``path`` by creating (and removing) a
-    temporary file there, which is what :func:`atomic_write` will do.
+    Raises
+    ------
+    ValueError
+        ``"PATH: cannot write there (REASON)"`` when ``path`` is a folder, or its folder cannot
+        be created or written (see :func:`check_writable_folder`).
+    """
+    path = Path(path)
+    reason = "it is a folder" if path.is_dir() else _unwritable(path.parent)
+    if reason:
+        raise ValueError(f"{path}: cannot write there ({reason})")
+    return path
+
+
+def check_writable_folder(folder: str | os.PathLike) -> Path:
+    """Refuse, before any work is done, a folder that could not be created or written into.
+
+    Probes the nearest existing folder on the way to ``folder`` by creating (and removing) a
+    temporary file there, which is what :func:`atomic_write` will do; creates nothing else.
 
     Raises
     ------
     ValueError
-        When ``path`` is a folder, or its folder cannot be created or written, with the reason.
+        ``"FOLDER: cannot write there (REASON)"``.
     """
-    path = Path(path)
-    if path.is_dir():
-        raise ValueError(f"{path}: is a folder, not a file")
-    folder = path.parent
-    while not folder.exists() and folder != folder.parent:
-        folder = folder.parent
-    if not folder.is_dir():
-        raise ValueError(f"{path}: cannot write here ({folder} is not a folder)")
+    folder = Path(folder)
+    reason = _unwritable(folder)
+    if reason:
+        raise ValueError(f"{folder}: cannot write there ({reason})")
+    return folder
+
+
+def _unwritable(folder: Path) -> str | None:
+    """Why files cannot be written in ``folder`` (created if missing), or None."""
+    existing = folder
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        return f"{existing} is a file, not a folder"
     try:
-        fd, probe = tempfile.mkstemp(prefix=".segdmp-write-check-", dir=folder)
+        fd, probe = tempfile.mkstemp(prefix=".segdmp-write-check-", dir=existing)
     except OSError as err:
-        raise ValueError(f"{path}: cannot write here ({err.strerror or err})") from None
+        return err.strerror or str(err)
     os.close(fd)
     os.unlink(probe)
-    return path
+    return None

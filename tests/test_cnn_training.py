@@ -404,11 +404,14 @@ def test_cli_train_and_evaluate(small_dataset, tmp_path, capsys, monkeypatch):
     [
         (["cnn", "train"], "--out"),
         (["cnn", "train", "--out", "x.pt", "--dataset", "../../../x"], "not a plain name"),
-        (["cnn", "train", "--out", "x.pt", "--threads", "0"], "--threads must be >= 1"),
-        (["cnn", "train", "--out", "x.pt", "--max-minutes", "nan"], "finite number > 0"),
-        (["cnn", "evaluate", "--threads", "0"], "--threads must be >= 1"),
+        (["cnn", "train", "--out", "x.pt", "--threads", "0"], "--threads must be in [1, 256]"),
+        (["cnn", "train", "--out", "x.pt", "--max-minutes", "nan"], "finite number in (0, "),
+        (["cnn", "evaluate", "--threads", "0"], "--threads must be in [1, 256]"),
         (["cnn", "evaluate", "--split", "../test"], "not a plain name"),
-        (["cnn", "detect", "f.csv", "--threshold", "1.5"], "threshold must be in"),
+        (
+            ["cnn", "detect", "f.csv", "--threshold", "1.5"],
+            "--threshold must be a finite number in [0, 1)",
+        ),
         (["cnn", "detect", "f.csv", "--unit", "force"], "not KEY=VALUE"),
     ],
 )

@@ -277,9 +277,15 @@ def test_the_trackers_satisfy_the_protocol(usb_demo):
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["--goal-offset-mm", "nan", "0", "0"], "'nan' is not a finite number"),
-        (["--goal-offset-mm", "1e9", "0", "0"], "1e9 mm moves the goal more than 200 mm"),
-        (["--goal-yaw-deg", "1e6"], "1e6 degrees: must be within +-180 degrees"),
+        (
+            ["--goal-offset-mm", "nan", "0", "0"],
+            "must be a finite number in [-200, 200] mm, got nan",
+        ),
+        (["--goal-offset-mm", "1e9", "0", "0"], "in [-200, 200] mm, got 1e9"),
+        (
+            ["--goal-yaw-deg", "1e6"],
+            "--goal-yaw-deg must be a finite number in [-180, 180] degrees",
+        ),
         (["--seed", "-3"], "-3 must be in"),
     ],
 )
@@ -300,7 +306,7 @@ def test_teach_refuses_an_unwritable_out_before_teaching(monkeypatch, capsys):
 
     monkeypatch.setattr(sim, "teach", never)
     assert main(["teach", "--task", "usb", "--out", "/proc/x.npz"]) == 2
-    assert "--out /proc/x.npz: cannot write here" in capsys.readouterr().err
+    assert "--out /proc/x.npz: cannot write there" in capsys.readouterr().err
 
 
 def test_replay_of_metadata_out_of_range_is_a_clear_error(usb_demo, tmp_path, capsys):

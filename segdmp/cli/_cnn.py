@@ -3,57 +3,17 @@
 from __future__ import annotations
 
 import argparse
-import re
 import sys
 
+from segdmp.cli._arguments import (
+    MAX_THREADS,
+    add_force_argument,
+    check_output_file,
+    float_in,
+    integer_in,
+)
+from segdmp.cli._arguments import plain_name as _name
 from segdmp.cli._progress import add_progress_arguments, wants_progress
-
-_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
-
-
-def _name(value: str) -> str:
-    """A dataset or split name: letters, digits, '.', '_', '-', no folders."""
-    if not _NAME.match(value) or ".." in value:
-        raise argparse.ArgumentTypeError(
-            f"{value!r} is not a plain name (letters, digits, '.', '_', '-'; no '/' or '..')"
-        )
-    return value
-
-
-def _int_at_least(low: int, what: str):
-    def parse(value: str) -> int:
-        try:
-            number = int(value)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{value!r} is not an integer") from None
-        if number < low:
-            raise argparse.ArgumentTypeError(f"{what} must be >= {low}, got {number}")
-        return number
-
-    return parse
-
-
-def _positive_float(what: str):
-    def parse(value: str) -> float:
-        try:
-            number = float(value)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{value!r} is not a number") from None
-        if not number > 0 or number == float("inf"):
-            raise argparse.ArgumentTypeError(f"{what} must be a finite number > 0, got {value}")
-        return number
-
-    return parse
-
-
-def _probability(value: str) -> float:
-    try:
-        number = float(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{value!r} is not a number") from None
-    if not 0.0 <= number < 1.0:
-        raise argparse.ArgumentTypeError(f"threshold must be in [0, 1), got {value}")
-    return number
 
 
 def _pair(value: str) -> tuple[str, str]:
@@ -63,7 +23,10 @@ def _pair(value: str) -> tuple[str, str]:
     return key.strip(), item.strip()
 
 
-_THREADS = _int_at_least(1, "--threads")
+_THREADS = integer_in(1, MAX_THREADS, "--threads")
+# scikit-learn and numpy's legacy generators take seeds below 2**32
+_SEED = integer_in(0, 2**32 - 1, "--seed")
+_MAX_MINUTES = 7 * 24 * 60.0
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -82,11 +45,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     train.add_argument("--dataset", type=_name, default="insertion-v1", help="dataset name")
     train.add_argument("--data", default=None, help="dataset folder (default datasets/DATASET)")
     train.add_argument("--out", required=True, help="weights file to write (.pt), required")
+    add_force_argument(train, "OUT and its JSON")
+    train.add_argument("--seed", type=_SEED, default=0, help="training seed, 0..2**32-1")
     train.add_argument(
-        "--force", action="store_true", help="replace OUT and its JSON when they exist"
+        "--threads", type=_THREADS, default=None, help=f"torch threads, 1..{MAX_THREADS}"
     )
-    train.add_argument("--seed", type=_int_at_least(0, "--seed"), default=0)
-    train.add_argument("--threads", type=_THREADS, default=None, help="torch threads (>= 1)")
     train.add_argument(
         "--device",
         default="auto",
@@ -94,15 +57,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     train.add_argument(
         "--max-minutes",
-        type=_positive_float("--max-minutes"),
+        type=float_in(0.0, _MAX_MINUTES, "--max-minutes", "minutes", low_open=True),
         default=None,
-        help="time budget (default: TrainingConfig's)",
+        help="time budget, at most a week (default: TrainingConfig's)",
     )
-    train.add_argument("--max-epochs", type=_int_at_least(1, "--max-epochs"), default=None)
+    train.add_argument("--max-epochs", type=integer_in(1, 100_000, "--max-epochs"), default=None)
     train.add_argument(
-        "--steps-per-epoch", type=_int_at_least(1, "--steps-per-epoch"), default=None
+        "--steps-per-epoch", type=integer_in(1, 1_000_000, "--steps-per-epoch"), default=None
     )
-    train.add_argument("--patience", type=_int_at_least(1, "--patience"), default=None)
+    train.add_argument("--patience", type=integer_in(1, 100_000, "--patience"), default=None)
     add_progress_arguments(train)
     train.set_defaults(func=run_train)
 
@@ -125,8 +88,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     ev.add_argument("--data", default=None, help="a dataset or split folder (generated)")
     ev.add_argument("--weights", default=None, help="weights file (default: the shipped one)")
     ev.add_argument("--no-baselines", action="store_true", help="score the CNN only")
-    ev.add_argument("--seed", type=_int_at_least(0, "--seed"), default=0, help="boosting seed")
-    ev.add_argument("--threads", type=_THREADS, default=None, help="torch threads (>= 1)")
+    ev.add_argument("--seed", type=_SEED, default=0, help="boosting seed, 0..2**32-1")
+    ev.add_argument(
+        "--threads", type=_THREADS, default=None, help=f"torch threads, 1..{MAX_THREADS}"
+    )
     ev.add_argument("--json", action="store_true", help="print JSON instead of the tables")
     add_progress_arguments(ev)
     ev.set_defaults(func=run_evaluate)
@@ -141,9 +106,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     det.add_argument("file", help="wrench-log CSV or demonstration .npz")
     det.add_argument("--weights", default=None, help="weights file (default: the shipped one)")
     det.add_argument("--json", action="store_true", help="print JSON")
-    det.add_argument(
-        "--plot", default=None, help="write a figure (.png, .svg or .pdf; replaced if it exists)"
-    )
+    det.add_argument("--plot", default=None, help="write a figure (.png, .svg or .pdf)")
+    add_force_argument(det, "--plot")
     det.add_argument(
         "--column",
         type=_pair,
@@ -168,8 +132,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     det.add_argument("--velocity-frame", choices=("base", "tool"), default="base")
     det.add_argument("--time-unit", choices=("auto", "s", "ms", "us", "ns"), default="auto")
     det.add_argument("--delimiter", default=None, help="field separator (default: guessed)")
-    det.add_argument("--threshold", type=_probability, default=None, help="default 0.95")
-    det.add_argument("--min-windows", type=_int_at_least(1, "--min-windows"), default=None)
+    det.add_argument(
+        "--threshold",
+        type=float_in(0.0, 1.0, "--threshold", high_open=True),
+        default=None,
+        help="probability in [0, 1) (default 0.95)",
+    )
+    det.add_argument("--min-windows", type=integer_in(1, 1_000_000, "--min-windows"), default=None)
     det.set_defaults(func=run_detect)
 
 
@@ -183,30 +152,6 @@ def _load_split(dataset: str, split: str, data: str | None):
     except DatasetError as err:
         raise CommandError(str(err)) from err
     return files, files.manifest
-
-
-def _check_writable(path, force: bool, suffixes: tuple[str, ...]) -> None:
-    """Refuse, before any work, an output that exists (without --force) or cannot be written."""
-    import tempfile
-    from pathlib import Path
-
-    from segdmp.cli import CommandError
-
-    path = Path(path)
-    if path.suffix.lower() not in suffixes:
-        raise CommandError(f"{path}: must end in {' or '.join(suffixes)}")
-    if not force:
-        for existing in (path, path.with_suffix(".json")) if suffixes == (".pt",) else (path,):
-            if existing.exists():
-                raise CommandError(f"{existing}: exists; pass --force to replace it")
-    folder = path.parent
-    while not folder.exists() and folder != folder.parent:
-        folder = folder.parent
-    try:
-        with tempfile.TemporaryFile(dir=folder):
-            pass
-    except OSError as err:
-        raise CommandError(f"{path}: cannot write there ({err.strerror})") from err
 
 
 def run_train(args: argparse.Namespace) -> int:
@@ -257,7 +202,7 @@ def _train(args: argparse.Namespace) -> int:
     from segdmp.datasets import DatasetError, SplitFiles, resolve_split_folder
 
     out = Path(args.out)
-    _check_writable(out, args.force, (".pt",))
+    check_output_file(out, force=args.force, suffixes=(".pt",), companions=(".json",))
     try:
         device = resolve_device(args.device)
     except ValueError as err:
@@ -471,7 +416,9 @@ def _detect(args: argparse.Namespace) -> int:
     from segdmp.data import SAMPLE_RATE_HZ
 
     if args.plot:
-        _check_writable(args.plot, True, (".png", ".svg", ".pdf"))
+        check_output_file(
+            args.plot, force=args.force, suffixes=(".png", ".svg", ".pdf"), option="--plot"
+        )
     recording = _read_recording(args)
     try:
         model, meta = load_detector(args.weights)

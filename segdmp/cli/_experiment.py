@@ -5,10 +5,14 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 
 from segdmp.cli import CommandError
-from segdmp.cli._arguments import float_in, integer_in
+from segdmp.cli._arguments import (
+    add_force_argument,
+    check_output_folder,
+    float_in,
+    integer_in,
+)
 from segdmp.cli._cluster import add_cluster_arguments
 from segdmp.cli._progress import add_progress_arguments, wants_progress
 
@@ -56,7 +60,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         action="store_true",
         help="replay the insertion stiffly, without the force P-controller (eqs. 13-14)",
     )
-    pipeline.add_argument("--out", default="build/pipeline", help="report folder")
+    pipeline.add_argument(
+        "--out",
+        default=None,
+        help="report folder (default build/pipeline); its report files are replaced only "
+        "with --force",
+    )
+    add_force_argument(pipeline, "the report files in --out")
     pipeline.add_argument("--no-render", action="store_true", help="skip the meshcat page")
     pipeline.add_argument("--json", action="store_true", help="print the summary as JSON")
     add_progress_arguments(pipeline)
@@ -83,25 +93,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         action="store_true",
         help="replay the insertion stiffly, without the force P-controller (eqs. 13-14)",
     )
-    general.add_argument("--out", default="build/generalization", help="folder for JSON + plot")
+    general.add_argument(
+        "--out",
+        default=None,
+        help="folder for generalization.json and fig7.png (default build/generalization); "
+        "they are replaced only with --force",
+    )
+    add_force_argument(general, "generalization.json and fig7.png in --out")
     general.add_argument("--json", action="store_true", help="print the records as JSON")
     add_cluster_arguments(general)
     add_progress_arguments(general)
     general.set_defaults(func=run_generalization_command)
-
-
-def _check_writable_folder(folder: Path) -> None:
-    """Refuse an output folder that cannot be written before hours of simulation."""
-    import os
-    import tempfile
-
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        fd, probe = tempfile.mkstemp(prefix=".write-check.", suffix=".tmp", dir=folder)
-        os.close(fd)
-        os.unlink(probe)
-    except OSError as err:
-        raise CommandError(f"--out {folder}: cannot write there ({err.strerror or err})") from err
 
 
 def _parse_task(task: str) -> None:
@@ -117,10 +119,12 @@ def run_pipeline_command(args: argparse.Namespace) -> int:
     import numpy as np
     from tqdm import tqdm
 
-    from segdmp.experiments import DEFAULT_SPEED_FACTORS, run_pipeline
-    from segdmp.segment import SegmentationError
+    from segdmp.experiments import DEFAULT_SPEED_FACTORS, PIPELINE_FILES, run_pipeline
 
     _parse_task(args.task)
+    out = check_output_folder(
+        args.out or "build/pipeline", PIPELINE_FILES, force=args.force, default=args.out is None
+    )
     stages = ["teach", "detect", "segment", "learn", "execute", "report"]
     with tqdm(
         total=len(stages),
@@ -135,24 +139,19 @@ def run_pipeline_command(args: argparse.Namespace) -> int:
                 bar.update(1)
             bar.set_postfix_str(name)
 
-        try:
-            result = run_pipeline(
-                task=args.task,
-                offset_m=(args.offset_mm[0] / 1000.0, args.offset_mm[1] / 1000.0, 0.0),
-                yaw_rad=float(np.radians(args.yaw_deg)),
-                seed=args.seed,
-                detector=args.detector,
-                weights=args.weights,
-                speed_factors=None if args.no_speed_factors else DEFAULT_SPEED_FACTORS,
-                force_control=not args.no_force_control,
-                out_dir=args.out,
-                render=not args.no_render,
-                progress=progress,
-            )
-        except SegmentationError as err:
-            raise CommandError(str(err)) from err
-        except FileNotFoundError as err:
-            raise CommandError(str(err)) from err
+        result = run_pipeline(
+            task=args.task,
+            offset_m=(args.offset_mm[0] / 1000.0, args.offset_mm[1] / 1000.0, 0.0),
+            yaw_rad=float(np.radians(args.yaw_deg)),
+            seed=args.seed,
+            detector=args.detector,
+            weights=args.weights,
+            speed_factors=None if args.no_speed_factors else DEFAULT_SPEED_FACTORS,
+            force_control=not args.no_force_control,
+            out_dir=out,
+            render=not args.no_render,
+            progress=progress,
+        )
         bar.update(bar.total - bar.n)
     summary = result.summary()
     if args.json:
@@ -163,7 +162,7 @@ def run_pipeline_command(args: argparse.Namespace) -> int:
         for name, phase in summary["phases"].items():
             print(f"  {name:<20} samples [{phase['start']}, {phase['stop']})")
         print(f"  peak contact force {summary['peak_force_N']:.1f} N")
-        print(f"  report in {Path(args.out) / 'summary.json'}")
+        print(f"  report in {out / 'summary.json'}")
     return 0
 
 
@@ -173,8 +172,12 @@ def run_generalization_command(args: argparse.Namespace) -> int:
     from segdmp.experiments import DEFAULT_OFFSETS_MM, plot_generalization, run_generalization
 
     _parse_task(args.task)
-    out = Path(args.out)
-    _check_writable_folder(out)
+    out = check_output_folder(
+        args.out or "build/generalization",
+        ("generalization.json", "fig7.png"),
+        force=args.force,
+        default=args.out is None,
+    )
     offsets = tuple(args.offsets_mm) if args.offsets_mm else DEFAULT_OFFSETS_MM
     try:
         demo, records = run_generalization(

@@ -13,6 +13,7 @@ import warnings
 from pathlib import Path
 
 from segdmp.cli import CommandError
+from segdmp.cli._arguments import add_force_argument, check_output_file, float_in
 
 __all__ = ["register", "run"]
 
@@ -25,10 +26,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("demo", type=Path, help="a demonstration file (.npz)")
     parser.add_argument(
-        "--out", type=Path, default=None, help="page to write (default: DEMO with .html)"
+        "--out",
+        type=Path,
+        default=None,
+        help="page to write (default: DEMO with .html, not inside the kit's datasets/)",
     )
+    add_force_argument(parser, "--out")
     parser.add_argument(
-        "--fps", type=float, default=25.0, help="animation key rate, frames/s (default 25)"
+        "--fps",
+        type=float_in(1.0, 125.0, "--fps", "frames/s"),
+        default=25.0,
+        help="animation key rate, 1..125 frames/s (default 25)",
     )
     parser.add_argument(
         "--scene",
@@ -49,8 +57,7 @@ def run(args: argparse.Namespace) -> int:
     from segdmp.viz import MeshError, UrdfError, write_scene_page
 
     out = args.out if args.out is not None else args.demo.with_suffix(".html")
-    if out.suffix.lower() not in (".html", ".htm"):
-        raise CommandError(f"--out {out}: the page must end in .html")
+    check_output_file(out, force=args.force, suffixes=(".html", ".htm"), default=args.out is None)
     if args.scene is not None:
         missing = [str(p) for p in args.scene if not p.is_file()]
         if missing:

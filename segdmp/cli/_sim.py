@@ -10,48 +10,14 @@ import math
 import sys
 from pathlib import Path
 
+from segdmp.cli._arguments import add_force_argument, check_output_file, float_in, integer_in
 from segdmp.cli._progress import add_progress_arguments, wants_progress
 
-
-def _finite(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
-    return value
-
-
-def _offset_mm(text: str) -> float:
-    """A goal offset component in millimetres, within the cell's range (checked at parse time)."""
-    from segdmp.sim._config import MAX_GOAL_OFFSET_M
-
-    value = _finite(text)
-    limit_mm = 1000.0 * MAX_GOAL_OFFSET_M
-    if abs(value) > limit_mm:
-        raise argparse.ArgumentTypeError(
-            f"{text} mm moves the goal more than {limit_mm:g} mm (each of DX DY DZ must be "
-            f"within +-{limit_mm:g} mm)"
-        )
-    return value
-
-
-def _yaw_deg(text: str) -> float:
-    value = _finite(text)
-    if abs(value) > 180.0:
-        raise argparse.ArgumentTypeError(f"{text} degrees: must be within +-180 degrees")
-    return value
-
-
-def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if not 0 <= value < 2**63:
-        raise argparse.ArgumentTypeError(f"{value} must be in [0, 2**63)")
-    return value
+# The cell's range for the goal fixture (metres in the API, millimetres here).
+_MAX_GOAL_OFFSET_MM = 200.0
+_MAX_SEED = 2**63 - 1
+_offset_mm = float_in(-_MAX_GOAL_OFFSET_MM, _MAX_GOAL_OFFSET_MM, "--goal-offset-mm", "mm")
+_yaw_deg = float_in(-180.0, 180.0, "--goal-yaw-deg", "degrees")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -59,17 +25,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "teach", help="a simulated human demonstrates a task in the UR5 cell; writes a .npz"
     )
     teach.add_argument("--task", help="workpiece or task name (see --list-tasks)")
-    teach.add_argument("--seed", type=_seed, default=0, help="demonstrator and sensor seed")
     teach.add_argument(
-        "--out", type=Path, help="output demonstration file (.npz; an existing file is replaced)"
+        "--seed",
+        type=integer_in(0, _MAX_SEED, "--seed"),
+        default=0,
+        help="demonstrator and sensor seed, 0..2**63-1",
     )
+    teach.add_argument("--out", type=Path, help="output demonstration file (.npz)")
+    add_force_argument(teach, "--out")
     teach.add_argument(
         "--goal-offset-mm",
         type=_offset_mm,
         nargs=3,
         default=(0.0, 0.0, 0.0),
         metavar=("DX", "DY", "DZ"),
-        help="shift of the goal fixture, millimetres (each within +-200 mm)",
+        help=f"shift of the goal fixture, millimetres (each within +-{_MAX_GOAL_OFFSET_MM:g} mm)",
     )
     teach.add_argument(
         "--goal-yaw-deg", type=_yaw_deg, default=0.0, help="goal fixture yaw, degrees (+-180)"
@@ -120,7 +90,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_teach(args: argparse.Namespace) -> int:
-    from segdmp._atomic import check_writable
     from segdmp.cli import CommandError
 
     if args.list_tasks:
@@ -132,12 +101,7 @@ def run_teach(args: argparse.Namespace) -> int:
         raise CommandError("--task is required (see `segdmp teach --list-tasks`)")
     if args.out is None:
         raise CommandError("--out FILE.npz is required")
-    if args.out.suffix != ".npz":
-        raise CommandError(f"{args.out}: the output file must end in .npz")
-    try:
-        check_writable(args.out)
-    except ValueError as err:
-        raise CommandError(f"--out {err}") from err
+    check_output_file(args.out, force=args.force, suffixes=(".npz",))
     from segdmp.sim import TASKS, teach
 
     if args.task not in TASKS:

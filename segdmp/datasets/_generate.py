@@ -29,14 +29,12 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import hashlib
-import os
-import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from segdmp._atomic import atomic_write_bytes
+from segdmp._atomic import atomic_write_bytes, check_writable_folder
 from segdmp.data import Demonstration
 from segdmp.datasets._manifest import (
     MANIFEST_NAME,
@@ -315,14 +313,11 @@ def _qualified_name(function: Callable) -> str:
 def _check_writable(folder: Path) -> None:
     """Refuse, before any work, a folder that cannot be created or written."""
     try:
+        check_writable_folder(folder)
         folder.mkdir(parents=True, exist_ok=True)
-        fd, probe = tempfile.mkstemp(prefix=".write-check.", suffix=".tmp", dir=folder)
-        os.close(fd)
-        os.unlink(probe)
-    except OSError as err:
-        raise DatasetError(
-            f"{folder}: cannot write the dataset there ({err.strerror or err})"
-        ) from err
+    except (ValueError, OSError) as err:
+        message = str(err) if isinstance(err, ValueError) else f"{folder}: {err.strerror}"
+        raise DatasetError(message.replace("cannot write", "cannot write the dataset")) from None
 
 
 def _remove_temporary_files(folder: Path) -> None:

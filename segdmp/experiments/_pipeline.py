@@ -23,7 +23,23 @@ from segdmp.experiments._generalization import execute_primitive
 from segdmp.experiments._task_primitive import DEFAULT_SPEED_FACTORS, learn_segmented
 from segdmp.segment import PHASE_NAMES, TaskSegmentation, ground_truth_detector, segment_task
 
-__all__ = ["PipelineResult", "DETECTORS", "make_detector", "plot_phases", "run_pipeline"]
+__all__ = [
+    "PipelineResult",
+    "DETECTORS",
+    "PIPELINE_FILES",
+    "make_detector",
+    "plot_phases",
+    "run_pipeline",
+]
+
+PIPELINE_FILES = (
+    "summary.json",
+    "phases.png",
+    "paths.png",
+    "demonstration.npz",
+    "execution.html",
+)
+"""The files :func:`run_pipeline` writes into ``out_dir``."""
 
 DETECTORS = ("cnn", "threshold", "ground-truth")
 
@@ -197,9 +213,16 @@ def run_pipeline(
         ``progress(stage_name)`` is called as each stage begins (e.g. to advance a tqdm bar).
     """
     from segdmp import sim
+    from segdmp._atomic import check_writable_folder
 
     offset = np.asarray(offset_m, dtype=float).reshape(3)
     timings: dict[str, float] = {}
+    # refuse damaged weights and an unwritable report folder before minutes of teaching
+    if out_dir is not None:
+        check_writable_folder(out_dir)
+    started = time.perf_counter()
+    detect = make_detector(detector, weights)
+    load_s = time.perf_counter() - started
 
     def timed(name: str, function, *args, **kwargs):
         if progress:
@@ -210,7 +233,9 @@ def run_pipeline(
         return value
 
     demo = timed("teach", sim.teach, task, seed=seed)
-    detect = timed("detect", make_detector, detector, weights)
+    if progress:
+        progress("detect")
+    timings["detect"] = load_s
     segmentation = timed("segment", segment_task, demo, detect)
     primitive = timed("learn", learn_segmented, demo, segmentation, n_kernels)
     outcome, error, _ = timed(

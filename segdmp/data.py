@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 
 from segdmp._atomic import atomic_write_bytes
-from segdmp._units import check_position_metres
+from segdmp._units import check_position_metres, check_time_scale
 
 __all__ = [
     "Demonstration",
@@ -113,13 +113,17 @@ _VECTOR_FIELDS: dict[str, tuple[int | None, type]] = {
 class Demonstration:
     """One recorded demonstration, sampled at the times ``t_s``.
 
-    Arrays are validated on construction (shapes, finiteness, strictly increasing time, unit
-    quaternions) and made read-only, so a Demonstration can be shared without copies.
+    Arrays are validated on construction (shapes, finiteness, strictly increasing time on a
+    recording's time scale, positions in metres, unit quaternions) and made read-only, so a
+    Demonstration can be shared without copies.
 
     Parameters
     ----------
     t_s : (N,) array
-        Sample times in seconds, strictly increasing. They need not start at 0.
+        Sample times in seconds, strictly increasing. They need not start at 0 (epoch seconds
+        are fine); the median step must be 10 us to 1 s and the whole at most 24 h
+        (:func:`segdmp._units.check_time_scale`: stamps in ms, us or ns are refused with the
+        unit named).
     position_m : (N, 3) array
         TCP position in the robot base frame, metres.
     quaternion_wxyz : (N, 4) array
@@ -179,6 +183,7 @@ class Demonstration:
                 f"{where}: field 't_s' has {kind} timestamps at samples {k} and {k + 1} "
                 f"({float(t[k])!r} s, {float(t[k + 1])!r} s); times must be strictly increasing"
             )
+        check_time_scale(t, f"{where}: field 't_s'", DemonstrationError)
         object.__setattr__(self, "t_s", _freeze(t))
 
         pos = _as_array(self.position_m, "position_m", where, np.float64)

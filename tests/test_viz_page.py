@@ -317,8 +317,11 @@ def test_render_command(demo, tmp_path, capsys):
     assert "wrote" in capsys.readouterr().out
     assert (tmp_path / "out.html").stat().st_size <= MAX_PAGE_BYTES
     assert cli_main(["render", str(npz)]) == 0 and (tmp_path / "demo.html").is_file()
+    assert cli_main(["render", str(npz)]) == 2  # an existing page is replaced only with --force
+    assert "demo.html: exists; pass --force" in capsys.readouterr().err
     assert cli_main(["render", str(npz), "--out", str(tmp_path / "x.txt")]) == 2
-    assert cli_main(["render", str(npz), "--scene", str(tmp_path / "none.urdf")]) == 2
+    scene = ["--scene", str(tmp_path / "none.urdf"), "--force"]
+    assert cli_main(["render", str(npz), *scene]) == 2
     (tmp_path / "broken.npz").write_bytes(b"not a zip")
     assert cli_main(["render", str(tmp_path / "broken.npz")]) == 2
     err = capsys.readouterr().err

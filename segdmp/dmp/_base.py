@@ -26,7 +26,8 @@ def make_settings(settings: Settings | None, n_kernels: int | None) -> Settings:
     if not isinstance(settings, Settings):
         raise TypeError(f"settings: must be a segdmp.dmp.Settings, got {type(settings).__name__}")
     if n_kernels is not None:
-        kernels = dataclasses.replace(settings.kernels, n_kernels=int(n_kernels))
+        # TimeKernels refuses a fraction (2.7 kernels is a mistake, not 2)
+        kernels = dataclasses.replace(settings.kernels, n_kernels=n_kernels)
         settings = dataclasses.replace(settings, kernels=kernels)
     return settings
 

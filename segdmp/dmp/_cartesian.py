@@ -71,7 +71,7 @@ class CartesianDMP(SegmentedPrimitive):
         n_kernels, method, settings, iterations, learning_rate
             As :meth:`DMP.fit`; ``n_kernels`` is per dimension.
         """
-        t = check.times(t_s, "t_s")
+        t = check.times(t_s, "t_s", demonstration=True)
         p = check.samples(positions_m, t.size, "positions_m", columns=3)
         check_position_metres(p, "positions_m", check.DMPInputError)
         q = check.quaternion_samples(quaternions_wxyz, t.size, "quaternions_wxyz")

@@ -77,7 +77,7 @@ class DMP(SegmentedPrimitive):
         settings : Settings, optional
             Spring-damper, canonical system, kernel width, integration step.
         """
-        t = check.times(t_s, "t_s")
+        t = check.times(t_s, "t_s", demonstration=True)
         values = check.samples(y, t.size, "y")
         settings = make_settings(settings, n_kernels)
         t_rel = t - t[0]

@@ -71,7 +71,7 @@ class IjspeertDMP:
         min_amplitude: float = 1e-6,
     ) -> IjspeertDMP:
         """Learn by least squares on the forcing target from finite-difference derivatives."""
-        t = check.times(t_s, "t_s")
+        t = check.times(t_s, "t_s", demonstration=True)
         values = check.samples(y, t.size, "y")
         t_rel = t - t[0]
         duration = float(t_rel[-1])

@@ -20,7 +20,24 @@ import dataclasses
 
 import numpy as np
 
-__all__ = ["TimeKernels", "PhaseKernels"]
+from segdmp.dmp._validate import DMPInputError
+
+__all__ = ["TimeKernels", "PhaseKernels", "MAX_KERNELS", "check_n_kernels"]
+
+MAX_KERNELS = 1000
+"""Most kernels per segment and dimension: the fit's design matrix is samples x kernels, and
+a trajectory has no detail finer than a thousand kernels over a segment would resolve."""
+
+
+def check_n_kernels(value, low: int = 2) -> int:
+    """``value`` as an int in ``[low, MAX_KERNELS]``; a fraction is refused, not truncated."""
+    if isinstance(value, bool) or not isinstance(value, int | np.integer | float | np.floating):
+        raise DMPInputError(f"n_kernels: must be an integer, got {value!r}")
+    if not np.isfinite(value) or int(value) != value:
+        raise DMPInputError(f"n_kernels: must be a whole number, got {value!r} (not truncated)")
+    if not low <= int(value) <= MAX_KERNELS:
+        raise DMPInputError(f"n_kernels: must be in [{low}, {MAX_KERNELS}], got {int(value)}")
+    return int(value)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -39,8 +56,7 @@ class TimeKernels:
     width: float = 0.7
 
     def __post_init__(self) -> None:
-        if int(self.n_kernels) != self.n_kernels or self.n_kernels < 2:
-            raise ValueError(f"n_kernels: must be an integer >= 2, got {self.n_kernels!r}")
+        object.__setattr__(self, "n_kernels", check_n_kernels(self.n_kernels))
         if not np.isfinite(self.width) or self.width <= 0:
             raise ValueError(f"width: must be > 0, got {self.width!r}")
 
@@ -88,6 +104,9 @@ class PhaseKernels:
     """
 
     n_kernels: int = 50
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "n_kernels", check_n_kernels(self.n_kernels, low=1))
 
     def normalised(self, x: np.ndarray, alpha_x: float) -> np.ndarray:
         """``psi_i / sum_k psi_k`` at phases ``x``, shape ``(N, n)``."""

@@ -50,7 +50,7 @@ class QuaternionDMP(SegmentedPrimitive):
         learning_rate: float | None = None,
     ) -> QuaternionDMP:
         """Learn from one demonstration of orientations (see :meth:`DMP.fit` for the options)."""
-        t = check.times(t_s, "t_s")
+        t = check.times(t_s, "t_s", demonstration=True)
         q = check.quaternion_samples(quaternions_wxyz, t.size, "quaternions_wxyz")
         settings = make_settings(settings, n_kernels)
         eta = chart_log(q, q[0])

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from segdmp import _units
 from segdmp import quaternion as quat
 
 # Quaternions further than this from unit norm are refused, not silently normalised.
@@ -14,8 +15,13 @@ class DMPInputError(ValueError):
     """An argument to a movement primitive is malformed; the message names it and the problem."""
 
 
-def times(t_s, name: str = "t_s", min_samples: int = 2) -> np.ndarray:
-    """A 1-D, finite, strictly increasing float array of at least ``min_samples`` times."""
+def times(t_s, name: str = "t_s", min_samples: int = 2, demonstration: bool = False) -> np.ndarray:
+    """A 1-D, finite, strictly increasing float array of at least ``min_samples`` times.
+
+    ``demonstration=True`` (the times a primitive is fitted to) also checks that they are a
+    recording's time scale in seconds (:func:`segdmp._units.check_time_scale`): times in ms
+    would make a primitive a thousand times too slow, in ns exhaust the memory.
+    """
     t = np.asarray(t_s, dtype=np.float64)
     if t.ndim != 1:
         raise DMPInputError(f"{name}: must be 1-D, got shape {t.shape}")
@@ -30,6 +36,8 @@ def times(t_s, name: str = "t_s", min_samples: int = 2) -> np.ndarray:
             f"{name}: {kind} timestamps at samples {k} and {k + 1} ({t[k]!r} s, {t[k + 1]!r} s);"
             " times must be strictly increasing"
         )
+    if demonstration:
+        _units.check_time_scale(t, name, DMPInputError)
     return t
 
 

@@ -14,9 +14,10 @@ whatever it was meant to be:
   wrote. Plain numbers are epoch stamps when they fall in the years 2000-2100 in s, ms, us or ns
   (converted; the unit is recorded), else seconds from an arbitrary origin; date-time strings
   (``2026-01-14 21:12:17.933``, ISO 8601) are wall-clock stamps. Stamps must strictly increase.
-  Then the **time-scale check**: a median step longer than 1 s (a rate below 1 Hz) or a
-  recording longer than 24 h is no demonstration; the error names the unit that would make the
-  stamps plausible (``time_unit="ms"``).
+  Then the **time-scale check** (:func:`segdmp._units.check_time_scale`): a median step longer
+  than 1 s (a rate below 1 Hz) or shorter than 10 us, or a recording longer than 24 h, is no
+  demonstration; the error names the unit that would make the stamps plausible
+  (``time_unit="ms"``).
 """
 
 from __future__ import annotations
@@ -27,6 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
+from segdmp import _units
+from segdmp._units import TIME_UNITS
 from segdmp.data import DemonstrationError
 
 __all__ = [
@@ -40,11 +43,7 @@ __all__ = [
 
 MAX_LOG_BYTES = 512 * 1024 * 1024
 """Largest CSV file read (an hour of a 1 kHz log with 20 columns is about 300 MB)."""
-TIME_UNITS = {"s": 1.0, "ms": 1e3, "us": 1e6, "ns": 1e9}
-"""Stamp units and how many of them make a second."""
 _EPOCH_2000_S, _EPOCH_2100_S = 946_684_800.0, 4_102_444_800.0
-_MAX_STEP_S = 1.0
-_MAX_DURATION_S = 24 * 3600.0
 
 
 def _decode(path: Path, what: str) -> str:
@@ -172,35 +171,11 @@ def numeric_column(table, column: str, lines: np.ndarray, where: str) -> np.ndar
     return values
 
 
-def _guess_unit(step: float) -> str | None:
-    """The stamp unit in which a median step of ``step`` would be a plausible sample period."""
-    for unit, per_second in TIME_UNITS.items():
-        if 1e-4 <= step / per_second <= _MAX_STEP_S:
-            return unit
-    return None
-
-
 def check_time_scale(t_s: np.ndarray, where: str, column: str = "timestamp") -> None:
-    """Refuse times whose median step or whole duration no demonstration has (module doc)."""
-    t_s = np.asarray(t_s, dtype=np.float64)
-    if len(t_s) < 2:
-        return
-    step = float(np.median(np.diff(t_s)))
-    duration = float(t_s[-1] - t_s[0])
-    if step <= _MAX_STEP_S and duration <= _MAX_DURATION_S:
-        return
-    guess = _guess_unit(step)
-    if guess in (None, "s"):
-        hint = "check the column"
-    else:
-        hint = (
-            f"they look like {guess}: divide by {TIME_UNITS[guess]:g} (the readers take "
-            f"time_unit={guess!r})"
-        )
-    raise DemonstrationError(
-        f"{where}: column {column!r}: a median step of {step:.6g} s ({1 / step:.3g} Hz) over "
-        f"{duration:.6g} s is no demonstration's time scale (at least 1 Hz, at most 24 h); "
-        f"{hint}"
+    """Refuse times whose median step or whole duration no recording has
+    (:func:`segdmp._units.check_time_scale`), naming the file and column."""
+    _units.check_time_scale(
+        t_s, f"{where}: column {column!r}", DemonstrationError, unit_option="time_unit"
     )
 
 

@@ -14,6 +14,7 @@ from segdmp.experiments._generalization import (
 )
 from segdmp.experiments._pipeline import (
     DETECTORS,
+    PIPELINE_FILES,
     PipelineResult,
     make_detector,
     plot_phases,
@@ -32,6 +33,7 @@ __all__ = [
     "DEFAULT_SPEED_FACTORS",
     "DETECTORS",
     "GeneralizationRecord",
+    "PIPELINE_FILES",
     "PipelineResult",
     "TaskPrimitive",
     "execute_primitive",

@@ -150,8 +150,9 @@ _PACKAGE = Path(__file__).resolve().parent.parent
 def _is_kit_error(err: BaseException) -> bool:
     """Whether ``err`` is one the kit raised on purpose (its message is written for users).
 
-    The kit's own error classes, and ``ValueError``/``TypeError`` raised by a line of the kit
-    (its input validation); not one raised inside numpy, torch or another library.
+    The kit's own error classes, and a ``ValueError``/``TypeError`` raised by a ``raise``
+    statement of the kit (its input validation); not one raised inside numpy, torch or another
+    library, nor by a failing expression on a line of the kit (a bug).
     """
     if type(err).__module__.split(".")[0] == "segdmp":
         return True
@@ -164,7 +165,8 @@ def _is_kit_error(err: BaseException) -> bool:
         Path(frames[-1].filename).resolve().relative_to(_PACKAGE)
     except ValueError:
         return False
-    return True
+    # a `raise` statement of the kit, not e.g. int("x") or None + 1 failing on one of its lines
+    return (frames[-1].line or "").lstrip().startswith("raise ")
 
 
 def _one_line(err: BaseException) -> str:

@@ -293,6 +293,48 @@ def test_pickles_weights_holding_python_objects_are_refused_without_advice_to_un
     assert "weights_only=False" not in message
 
 
+class _RunsCode:
+    """A pickle payload that would create a file when unpickled."""
+
+    def __init__(self, marker: Path) -> None:
+        self.marker = marker
+
+    def __reduce__(self):
+        return (Path.touch, (self.marker,))
+
+
+@pytest.mark.parametrize("payload", ["code", "module"])
+def test_pickles_weights_that_would_run_code_or_hold_a_module_are_refused(
+    payload, weights_copy, tmp_path
+):
+    import torch
+
+    from segdmp.cnn import WeightsError, load_detector
+
+    marker = tmp_path / "ran"
+    buffer = io.BytesIO()
+    if payload == "code":
+        torch.save({"trunk.0.weight": _RunsCode(marker)}, buffer)
+    else:
+        model, _ = load_detector(weights_copy)
+        torch.save(model, buffer)  # the whole module, not a state dict
+    path = _rewrite_weights(weights_copy, tmp_path / "p.pt", buffer.getvalue())
+    with pytest.raises(WeightsError, match="p.pt: holds Python objects besides tensors"):
+        load_detector(path)
+    assert not marker.exists()
+
+
+def test_pickles_a_pickle_renamed_npz_is_refused_unread(tmp_path):
+    import pickle
+
+    marker = tmp_path / "ran"
+    path = tmp_path / "demo.npz"
+    path.write_bytes(pickle.dumps(_RunsCode(marker)))
+    with pytest.raises(DemonstrationError, match="demo.npz: not a readable .npz file"):
+        Demonstration.load(path)
+    assert not marker.exists()
+
+
 # -- NaN -----------------------------------------------------------------------------------------
 _NAN_OPTIONS = [
     ["teach", "--task", "usb", "--goal-offset-mm", "nan", "0", "0"],
@@ -571,6 +613,29 @@ def test_interrupted_generation_resumes_and_rechecks_unlisted_files(tmp_path):
     assert ds.verify(folder).verdict == ds.SAME_BYTES
 
 
+def test_interrupted_a_killed_writers_temporary_file_is_cleared_on_resume(tmp_path):
+    import segdmp.datasets as ds
+
+    kwargs = dict(n=2, out=tmp_path, generator="synthetic", progress=False)
+    ds.generate("insertion-v1", "test", teach=ds.synthetic_teach, **kwargs)
+    stale = tmp_path / "test" / ".00001.npz.x1y2.tmp"
+    stale.write_bytes(b"half a file")
+    report = ds.generate("insertion-v1", "test", teach=ds.synthetic_teach, **kwargs)
+    assert report.skipped == 2 and not stale.exists()
+
+
+def test_interrupted_ctrl_c_in_a_command_is_one_line_and_status_130(monkeypatch, capsys):
+    from segdmp.cli import build_parser
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    parser = _with_func(build_parser(), "compare", interrupted)
+    monkeypatch.setattr("segdmp.cli.build_parser", lambda: parser)
+    line = _one_line_error(["compare", "x"], capsys, status=130)
+    assert "interrupted; files already written are complete" in line
+
+
 # -- orphaned workers ----------------------------------------------------------------------------
 def _nap(k: int) -> int:
     time.sleep(60)
@@ -585,14 +650,21 @@ def _nap_on_two_workers() -> None:
             pass
 
 
-@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP], ids=lambda s: s.name)
+@pytest.mark.parametrize(
+    "sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT], ids=lambda s: s.name
+)
 def test_orphaned_workers_end_when_their_parent_gets_a_signal(sig):
     psutil = pytest.importorskip("psutil")
     code = (
         f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); "
         "import test_bad_input; test_bad_input._nap_on_two_workers()"
     )
-    child = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.DEVNULL)
+    child = subprocess.Popen(
+        [sys.executable, "-c", code],
+        stderr=subprocess.DEVNULL,
+        # a shell's background job ignores SIGINT; the test wants Python's own handler
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.monotonic() + 60
     workers: list[int] = []
     while time.monotonic() < deadline and len(workers) < 2:

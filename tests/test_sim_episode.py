@@ -286,7 +286,7 @@ def test_the_trackers_satisfy_the_protocol(usb_demo):
             ["--goal-yaw-deg", "1e6"],
             "--goal-yaw-deg must be a finite number in [-180, 180] degrees",
         ),
-        (["--seed", "-3"], "-3 must be in"),
+        (["--seed", "-3"], "--seed must be in [0, 9223372036854775807], got -3"),
     ],
 )
 def test_teach_refuses_bad_numbers_at_parse_time(argv, message, capsys):

@@ -50,16 +50,18 @@ def test_segmented_keeps_the_insertion_where_regular_does_not(generalization):
 
 
 def test_shipped_sweep_is_what_the_code_computes(generalization):
-    # notebook 05 loads the shipped Experiment 2 sweep; its rows at the offsets measured here
-    # must be exactly what run_generalization gives today (regenerate it when the cell changes)
+    # notebook 05 loads the shipped Experiment 2 sweep: in the environment that made it (the
+    # lock, this platform) its rows at the offsets run here are exactly what the code gives;
+    # elsewhere the outcomes and path errors agree within the stated tolerance
     from segdmp._paths import assets_dir
+    from segdmp.experiments import compare_with_report, read_generalization_report
 
-    shipped = json.loads((assets_dir() / "results" / "generalization-usb.json").read_text())
-    by = {(r["method"], r["axis"], r["offset_mm"]): r for r in shipped}
+    report = read_generalization_report(assets_dir() / "results" / "generalization-usb.json")
+    assert report["task"] == "usb" and report["seed"] == 0 and report["force_control"]
+    assert set(report["provenance"]["packages"]) >= {"numpy", "pybullet"}
     _, records = generalization
-    for record in records:
-        row = record.to_dict()
-        assert by[(row["method"], row["axis"], row["offset_mm"])] == row
+    differences, environment = compare_with_report(records, report)
+    assert differences == [], (differences, environment)
 
 
 @pytest.mark.slow

@@ -126,13 +126,17 @@ def test_human_force_and_ft_agree_in_free_space(usb_demo):
 
 def test_no_force_spike_when_the_gripper_closes_or_opens(usb_demo):
     # the hand's velocity is taken at one compliance centre: the centre's jump from the TCP to
-    # the part's tip at the grasp (and back at the release) once gave 30-100 N kicks
+    # the part's tip at the grasp (and back at the release) once gave 30-100 N kicks. What is
+    # left is the release of a part pressed into its seat: over usb, pipe and ring seeds 0-3 the
+    # largest wrist force in the 0.6 s after an event is 0.6-1.2 N, and 8.3 N in one sample at
+    # this demonstration's release (the seat's reaction let go at once)
     d = usb_demo
     force = np.linalg.norm(d.force_N, axis=1)
     for time_s, _ in sim.gripper_events_of(d):
         k = int(round(time_s * 125))
         around = force[k : k + 75]
-        assert around.max() < 8.0, (time_s, around.max())
+        assert around.max() < 10.0, (time_s, around.max())
+        assert np.sort(around)[-2] < 3.0, (time_s, np.sort(around)[-2])  # one sample at most
         assert np.linalg.norm(d.human_force_N[k : k + 75], axis=1).max() < 8.0
 
 

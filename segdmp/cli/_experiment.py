@@ -84,7 +84,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="replay the insertion stiffly, without the force P-controller (eqs. 13-14)",
     )
     general.add_argument("--out", default="build/generalization", help="folder for JSON + plot")
-    general.add_argument("--json", action="store_true", help="print the records as JSON")
+    general.add_argument(
+        "--json",
+        action="store_true",
+        help="print the report (settings, environment, records) as JSON",
+    )
     add_cluster_arguments(general)
     add_progress_arguments(general)
     general.set_defaults(func=run_generalization_command)
@@ -170,7 +174,12 @@ def run_pipeline_command(args: argparse.Namespace) -> int:
 def run_generalization_command(args: argparse.Namespace) -> int:
     from segdmp._atomic import atomic_write_text
     from segdmp._parallel import ClusterError
-    from segdmp.experiments import DEFAULT_OFFSETS_MM, plot_generalization, run_generalization
+    from segdmp.experiments import (
+        DEFAULT_OFFSETS_MM,
+        generalization_report,
+        plot_generalization,
+        run_generalization,
+    )
 
     _parse_task(args.task)
     out = Path(args.out)
@@ -190,10 +199,13 @@ def run_generalization_command(args: argparse.Namespace) -> int:
     except ClusterError as err:
         raise CommandError(str(err)) from err
     rows = [r.to_dict() for r in records]
-    atomic_write_text(out / "generalization.json", json.dumps(rows, indent=2) + "\n")
+    report = generalization_report(
+        records, task=args.task, seed=args.seed, force_control=not args.no_force_control
+    )
+    atomic_write_text(out / "generalization.json", json.dumps(report, indent=2) + "\n")
     plot_generalization(demo, records, out / "fig7.png")
     if args.json:
-        print(json.dumps(rows, indent=2))
+        print(json.dumps(report, indent=2))
     else:
         print(
             f"{'axis':<5}{'offset mm':>10}  {'method':<10} {'result':<14}"

@@ -19,6 +19,12 @@ from segdmp.experiments._pipeline import (
     plot_phases,
     run_pipeline,
 )
+from segdmp.experiments._report import (
+    PATH_ERROR_TOLERANCE_MM,
+    compare_with_report,
+    generalization_report,
+    read_generalization_report,
+)
 from segdmp.experiments._task_primitive import (
     DEFAULT_SPEED_FACTORS,
     TaskPrimitive,
@@ -32,15 +38,19 @@ __all__ = [
     "DEFAULT_SPEED_FACTORS",
     "DETECTORS",
     "GeneralizationRecord",
+    "PATH_ERROR_TOLERANCE_MM",
     "PipelineResult",
     "TaskPrimitive",
+    "compare_with_report",
     "execute_primitive",
+    "generalization_report",
     "insertion_path_error_m",
     "learn_regular",
     "learn_segmented",
     "make_detector",
     "plot_generalization",
     "plot_phases",
+    "read_generalization_report",
     "run_generalization",
     "run_pipeline",
 ]

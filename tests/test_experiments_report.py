@@ -10,6 +10,7 @@ from segdmp._environment import provenance
 from segdmp.experiments import (
     PATH_ERROR_TOLERANCE_MM,
     compare_with_report,
+    format_records,
     generalization_report,
     read_generalization_report,
 )
@@ -89,3 +90,23 @@ def test_a_record_with_a_bad_field_is_refused(tmp_path):
     path.write_text(json.dumps(report))
     with pytest.raises(ValueError, match=r"records\[0\]\.peak_force_N"):
         read_generalization_report(path)
+
+
+def test_records_print_as_a_table_at_stable_precision():
+    table = format_records([_row(force=20.04, error=0.304), _row("regular", success=False)])
+    lines = table.splitlines()
+    assert lines[0].split() == [
+        "axis",
+        "offset",
+        "mm",
+        "method",
+        "result",
+        "path",
+        "error",
+        "mm",
+        "peak",
+        "force",
+        "N",
+    ]
+    assert lines[1].split() == ["x", "10", "segmented", "success", "0.30", "20.0"]
+    assert lines[2].split()[3] == "stuck_on_rim"

@@ -176,6 +176,7 @@ def run_generalization_command(args: argparse.Namespace) -> int:
     from segdmp._parallel import ClusterError
     from segdmp.experiments import (
         DEFAULT_OFFSETS_MM,
+        format_records,
         generalization_report,
         plot_generalization,
         run_generalization,
@@ -198,7 +199,6 @@ def run_generalization_command(args: argparse.Namespace) -> int:
         )
     except ClusterError as err:
         raise CommandError(str(err)) from err
-    rows = [r.to_dict() for r in records]
     report = generalization_report(
         records, task=args.task, seed=args.seed, force_control=not args.no_force_control
     )
@@ -207,20 +207,6 @@ def run_generalization_command(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(report, indent=2))
     else:
-        print(
-            f"{'axis':<5}{'offset mm':>10}  {'method':<10} {'result':<14}"
-            f"{'path mm':>9}{'peak N':>9}"
-        )
-        for r in rows:
-            result = "success" if r["success"] else r["failure"]
-            error = (
-                "-"
-                if r["insertion_path_error_mm"] is None
-                else f"{r['insertion_path_error_mm']:.2f}"
-            )
-            print(
-                f"{r['axis']:<5}{r['offset_mm']:>10.0f}  {r['method']:<10} {result:<14}"
-                f"{error:>9}{r['peak_force_N']:>9.1f}"
-            )
+        print(format_records(records))
         print(f"wrote {out / 'generalization.json'} and {out / 'fig7.png'}")
     return 0

@@ -22,6 +22,7 @@ from segdmp.experiments._pipeline import (
 from segdmp.experiments._report import (
     PATH_ERROR_TOLERANCE_MM,
     compare_with_report,
+    format_records,
     generalization_report,
     read_generalization_report,
 )
@@ -43,6 +44,7 @@ __all__ = [
     "TaskPrimitive",
     "compare_with_report",
     "execute_primitive",
+    "format_records",
     "generalization_report",
     "insertion_path_error_m",
     "learn_regular",

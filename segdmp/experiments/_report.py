@@ -33,6 +33,7 @@ __all__ = [
     "PATH_ERROR_TOLERANCE_MM",
     "REPORT_FORMAT",
     "compare_with_report",
+    "format_records",
     "generalization_report",
     "read_generalization_report",
 ]
@@ -128,3 +129,24 @@ def compare_with_report(records: Sequence, report: dict) -> tuple[list[str], lis
             detail = ", ".join(f"{f} {row[f]!r} live, {stored[f]!r} stored" for f in fields)
             differences.append(f"{name}: {detail}")
     return differences, environment
+
+
+def format_records(records: Iterable) -> str:
+    """The records as a fixed-width table: axis, offset, method, result, path error, peak force.
+
+    Figures are printed to 0.01 mm and 0.1 N.
+    """
+    lines = [
+        f"{'axis':<5}{'offset mm':>10}  {'method':<10} {'result':<14}"
+        f"{'path error mm':>14}{'peak force N':>13}"
+    ]
+    for record in records:
+        r = record if isinstance(record, dict) else record.to_dict()
+        result = "success" if r["success"] else r["failure"]
+        error = r["insertion_path_error_mm"]
+        error = "-" if error is None else f"{error:.2f}"
+        lines.append(
+            f"{r['axis']:<5}{r['offset_mm']:>10.0f}  {r['method']:<10} {result:<14}"
+            f"{error:>14}{r['peak_force_N']:>13.1f}"
+        )
+    return "\n".join(lines)

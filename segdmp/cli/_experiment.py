@@ -100,7 +100,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "they are replaced only with --force",
     )
     add_force_argument(general, "generalization.json and fig7.png in --out")
-    general.add_argument("--json", action="store_true", help="print the records as JSON")
+    general.add_argument(
+        "--json",
+        action="store_true",
+        help="print the report (settings, environment, records) as JSON",
+    )
     add_cluster_arguments(general)
     add_progress_arguments(general)
     general.set_defaults(func=run_generalization_command)
@@ -169,7 +173,13 @@ def run_pipeline_command(args: argparse.Namespace) -> int:
 def run_generalization_command(args: argparse.Namespace) -> int:
     from segdmp._atomic import atomic_write_text
     from segdmp._parallel import ClusterError
-    from segdmp.experiments import DEFAULT_OFFSETS_MM, plot_generalization, run_generalization
+    from segdmp.experiments import (
+        DEFAULT_OFFSETS_MM,
+        format_records,
+        generalization_report,
+        plot_generalization,
+        run_generalization,
+    )
 
     _parse_task(args.task)
     out = check_output_folder(
@@ -192,26 +202,14 @@ def run_generalization_command(args: argparse.Namespace) -> int:
         )
     except ClusterError as err:
         raise CommandError(str(err)) from err
-    rows = [r.to_dict() for r in records]
-    atomic_write_text(out / "generalization.json", json.dumps(rows, indent=2) + "\n")
+    report = generalization_report(
+        records, task=args.task, seed=args.seed, force_control=not args.no_force_control
+    )
+    atomic_write_text(out / "generalization.json", json.dumps(report, indent=2) + "\n")
     plot_generalization(demo, records, out / "fig7.png")
     if args.json:
-        print(json.dumps(rows, indent=2))
+        print(json.dumps(report, indent=2))
     else:
-        print(
-            f"{'axis':<5}{'offset mm':>10}  {'method':<10} {'result':<14}"
-            f"{'path mm':>9}{'peak N':>9}"
-        )
-        for r in rows:
-            result = "success" if r["success"] else r["failure"]
-            error = (
-                "-"
-                if r["insertion_path_error_mm"] is None
-                else f"{r['insertion_path_error_mm']:.2f}"
-            )
-            print(
-                f"{r['axis']:<5}{r['offset_mm']:>10.0f}  {r['method']:<10} {result:<14}"
-                f"{error:>9}{r['peak_force_N']:>9.1f}"
-            )
+        print(format_records(records))
         print(f"wrote {out / 'generalization.json'} and {out / 'fig7.png'}")
     return 0

@@ -112,10 +112,14 @@ def test_units_demonstration_and_dmp_times_on_a_demonstration_time_scale(scale, 
     t = np.arange(0.0, 2.0, 1.0 / RATE_HZ) * scale + offset
     with pytest.raises(DemonstrationError, match=rf"field 't_s'.*time scale.*{hint}"):
         _demo(scale_t=scale, offset_t=offset)
-    start = time.monotonic()
-    with pytest.raises(DMPInputError, match=rf"t_s: .*time scale.*{hint}"):
-        DMP.fit(t, np.c_[np.sin(t), np.cos(t)])  # ns once tried to allocate 1.46 TiB
-    assert time.monotonic() - start < 5.0
+    tracemalloc.start()
+    try:
+        with pytest.raises(DMPInputError, match=rf"t_s: .*time scale.*{hint}"):
+            DMP.fit(t, np.c_[np.sin(t), np.cos(t)])  # ns once tried to allocate 1.46 TiB
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 10e6
 
 
 def test_units_epoch_seconds_are_fine_for_the_api():
@@ -435,10 +439,8 @@ def test_nan_weights_json_with_an_extra_key_is_refused(weights_copy, tmp_path):
     ids=lambda a: " ".join(a[:2] + a[-2:-1]),
 )
 def test_huge_and_negative_counts_are_refused_at_once(argv, capsys):
-    start = time.monotonic()
-    line = _refused_at_parse_time(argv, capsys)
+    line = _refused_at_parse_time(argv, capsys)  # by argparse: before any work or memory
     assert "must be in [" in line
-    assert time.monotonic() - start < 5.0  # before any spec is built or memory is taken
 
 
 def test_huge_a_small_npz_with_a_huge_member_is_refused_from_its_header(tmp_path):

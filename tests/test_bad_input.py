@@ -399,13 +399,19 @@ def test_nan_weights_are_refused_on_load_and_on_save(weights_copy, tmp_path):
     assert not (tmp_path / "out.pt").exists() and not (tmp_path / "out.json").exists()
 
 
-def test_nan_and_damaged_weights_end_a_command_in_one_line(weights_copy, tmp_path, capsys):
+def test_nan_and_damaged_weights_end_a_command_in_one_line(
+    weights_copy, tmp_path, capsys, no_teaching
+):
     data = bytearray(weights_copy.read_bytes())
     data[len(data) // 2 : len(data) // 2 + 64] = b"\x7f" * 64
     path = _rewrite_weights(weights_copy, tmp_path / "bad.pt", bytes(data))
     demo = _demo().save(tmp_path / "d.npz")
     line = _one_line_error(["cnn", "detect", str(demo), "--weights", str(path)], capsys)
     assert "bad.pt" in line
+    out = tmp_path / "report"
+    argv = ["pipeline", "--weights", str(path), "--out", str(out), "--no-progress"]
+    line = _one_line_error(argv, capsys)  # before teaching (no_teaching), nothing written
+    assert "bad.pt" in line and not out.exists()
 
 
 def test_nan_weights_json_with_an_extra_key_is_refused(weights_copy, tmp_path):

@@ -807,6 +807,12 @@ def test_handler_a_missing_or_directory_input_is_one_line(tmp_path, capsys):
         assert str(tmp_path) in line
 
 
+@pytest.mark.parametrize("value", ["", "ab", "\n"])
+def test_handler_a_delimiter_is_one_character(value, capsys):
+    line = _refused_at_parse_time(["cnn", "detect", "x.csv", "--delimiter", value], capsys)
+    assert "a delimiter is one character" in line
+
+
 @pytest.mark.parametrize("argv", [["teach", "--out", "x.npz"], ["compare"], ["cnn"]])
 def test_handler_missing_arguments_are_usage_errors(argv, capsys):
     try:

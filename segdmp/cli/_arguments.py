@@ -24,6 +24,7 @@ __all__ = [
     "integer_in",
     "float_in",
     "plain_name",
+    "delimiter",
     "add_force_argument",
     "check_output_file",
     "check_output_folder",
@@ -89,6 +90,16 @@ def plain_name(value: str) -> str:
     if not _NAME.match(value) or ".." in value:
         raise argparse.ArgumentTypeError(
             f"{value!r} is not a plain name (letters, digits, '.', '_', '-'; no '/' or '..')"
+        )
+    return value
+
+
+def delimiter(value: str) -> str:
+    """A CSV field separator: one character (``\\t`` or ``tab`` for a tab)."""
+    value = {"\\t": "\t", "tab": "\t"}.get(value, value)
+    if len(value) != 1 or value in '\r\n"':
+        raise argparse.ArgumentTypeError(
+            f"a delimiter is one character such as ',' ';' or '\\t' (tab), got {value!r}"
         )
     return value
 

@@ -9,6 +9,7 @@ from segdmp.cli._arguments import (
     MAX_THREADS,
     add_force_argument,
     check_output_file,
+    delimiter,
     float_in,
     integer_in,
 )
@@ -131,7 +132,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     det.add_argument("--wrench-frame", choices=("tool", "base"), default="tool")
     det.add_argument("--velocity-frame", choices=("base", "tool"), default="base")
     det.add_argument("--time-unit", choices=("auto", "s", "ms", "us", "ns"), default="auto")
-    det.add_argument("--delimiter", default=None, help="field separator (default: guessed)")
+    det.add_argument(
+        "--delimiter",
+        type=delimiter,
+        default=None,
+        help="field separator, one character, \\t for a tab (default: guessed)",
+    )
     det.add_argument(
         "--threshold",
         type=float_in(0.0, 1.0, "--threshold", high_open=True),

@@ -807,6 +807,13 @@ def test_handler_a_missing_or_directory_input_is_one_line(tmp_path, capsys):
         assert str(tmp_path) in line
 
 
+def test_handler_a_plugin_that_is_not_python_is_named(tmp_path, capsys):
+    plugin = tmp_path / "plugin.txt"
+    plugin.write_text("not python")
+    line = _one_line_error(["replay", "--plugin", str(plugin), "--list-controllers"], capsys)
+    assert "plugin.txt: not a Python file" in line
+
+
 @pytest.mark.parametrize("value", ["", "ab", "\n"])
 def test_handler_a_delimiter_is_one_character(value, capsys):
     line = _refused_at_parse_time(["cnn", "detect", "x.csv", "--delimiter", value], capsys)

@@ -135,6 +135,8 @@ def _load_plugin(spec: str) -> None:
                 raise CommandError(f"--plugin {spec}: no such file")
             name = f"segdmp_plugin_{path.stem}"
             module_spec = importlib.util.spec_from_file_location(name, path)
+            if module_spec is None:
+                raise CommandError(f"--plugin {spec}: not a Python file (it must end in .py)")
             module = importlib.util.module_from_spec(module_spec)
             sys.modules[name] = module
             module_spec.loader.exec_module(module)

@@ -93,6 +93,10 @@ def build_parser() -> argparse.ArgumentParser:
         prog="segdmp",
         description="Robot learning from demonstration for assembly: the segdmp course kit.",
         formatter_class=_CommandListFormatter,
+        epilog="Options are checked before any work; an existing output is replaced only with "
+        "--force. Exit status: 0 done, 1 the task failed or files differ (per command), 2 a "
+        "refused input (one line saying why), 70 an unexpected error (rerun with --debug for "
+        "the traceback), 130 interrupted.",
     )
     parser.add_argument("--version", action="version", version=f"segdmp {__version__}")
     parser.add_argument(

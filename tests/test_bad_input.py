@@ -135,6 +135,14 @@ def test_units_kernel_counts_are_refused_not_truncated(value, message):
         DMP.fit(t, np.sin(t), n_kernels=value)
 
 
+def test_units_the_command_line_kernel_range_is_the_dmps(capsys):
+    from segdmp.dmp._kernels import MAX_KERNELS
+
+    for value in ("1", str(MAX_KERNELS + 1)):
+        line = _refused_at_parse_time(["compare", "x", "--dmp-kernels", value], capsys)
+        assert f"[2, {MAX_KERNELS}]" in line
+
+
 def test_units_millimetre_positions_are_refused():
     t = np.arange(0.0, 1.0, 1.0 / RATE_HZ)
     with pytest.raises(DemonstrationError, match="were millimetres given"):

@@ -25,6 +25,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         MAX_DTW_POINTS,
         MAX_GMM_COMPONENTS,
         MAX_SEED,
+        MIN_DMP_KERNELS,
         SEGMENTATION_RULES,
     )
 
@@ -63,9 +64,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--dmp-kernels",
-        type=integer_in(1, MAX_DMP_KERNELS, "--dmp-kernels"),
+        type=integer_in(MIN_DMP_KERNELS, MAX_DMP_KERNELS, "--dmp-kernels"),
         default=50,
-        help=f"DMP basis functions per dimension, 1..{MAX_DMP_KERNELS} (default 50)",
+        help=f"DMP basis functions per dimension, {MIN_DMP_KERNELS}..{MAX_DMP_KERNELS} "
+        "(default 50)",
     )
     add_progress_arguments(parser)
     parser.set_defaults(func=run)

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from segdmp.data import Demonstration, DemonstrationError
+from segdmp.dmp._kernels import MAX_KERNELS
 
 __all__ = [
     "ComparisonAnalysis",
@@ -30,6 +31,7 @@ __all__ = [
     "SEGMENTATION_RULES",
     "MAX_GMM_COMPONENTS",
     "MAX_DMP_KERNELS",
+    "MIN_DMP_KERNELS",
     "MAX_DTW_POINTS",
     "MAX_SEED",
     "SIMILARITY_NOTE",
@@ -39,7 +41,9 @@ SEGMENTATION_RULES = ("auto", "pauses", "gripper")
 MAX_GMM_COMPONENTS = 50
 """The largest GMM size BIC may choose; more components than this over a few thousand samples
 would each model a handful of points."""
-MAX_DMP_KERNELS = 1000
+MIN_DMP_KERNELS = 2
+"""The DMPs' own bounds on kernels per segment (:func:`segdmp.dmp._kernels.check_n_kernels`)."""
+MAX_DMP_KERNELS = MAX_KERNELS
 """Basis functions per dimension: beyond this the fit of a 10 ms grid is under-determined and
 the design matrix of a long demonstration takes gigabytes."""
 MAX_DTW_POINTS = 20_000
@@ -172,7 +176,7 @@ def analyse_demonstrations(
         Demonstrations with more samples are decimated (every k-th sample) for DTW, in
         ``[2, MAX_DTW_POINTS]``.
     dmp_kernels : int
-        DMP basis functions per dimension, in ``[1, MAX_DMP_KERNELS]``.
+        DMP basis functions per dimension, in ``[MIN_DMP_KERNELS, MAX_DMP_KERNELS]``.
     progress : bool
         Show tqdm bars.
 
@@ -192,7 +196,7 @@ def analyse_demonstrations(
     seed = _check_integer(seed, "seed", 0, MAX_SEED)
     k_max = _check_integer(k_max, "k_max", 1, MAX_GMM_COMPONENTS)
     dtw_max_points = _check_integer(dtw_max_points, "dtw_max_points", 2, MAX_DTW_POINTS)
-    dmp_kernels = _check_integer(dmp_kernels, "dmp_kernels", 1, MAX_DMP_KERNELS)
+    dmp_kernels = _check_integer(dmp_kernels, "dmp_kernels", MIN_DMP_KERNELS, MAX_DMP_KERNELS)
     demos = list(demos)
     if len(demos) < 2:
         raise ValueError(f"the analysis needs at least 2 demonstrations, got {len(demos)}")

@@ -126,3 +126,23 @@ def test_reference_equals_the_library(
         window_start, window_length, insertion_start, insertion_start + insertion_length
     )
     assert got == want
+
+
+def test_hysteresis_reference_and_a_loop_pass():
+    assert nb04.check_hysteresis_switch(nb04.reference_hysteresis_switch).passed
+
+    def loop(signal, on, off):
+        state, out = False, []
+        for value in signal:
+            state = value > on or (state and not value < off)
+            out.append(state)
+        return np.array(out)
+
+    assert nb04.check_hysteresis_switch(loop).passed
+
+
+def test_hysteresis_wrong_answers_fail_with_hints():
+    plain = nb04.check_hysteresis_switch(lambda s, on, off: s > on)
+    assert "plain threshold" in plain.hint
+    low = nb04.check_hysteresis_switch(lambda s, on, off: s > off)
+    assert "above `off`" in low.message

@@ -97,3 +97,53 @@ def test_gmr_dividing_by_the_standard_deviation_fails():
 def test_gmr_crash_is_reported_not_raised():
     result = cd.check_gmr_component_mean(lambda mean, cov, t: mean[5])
     assert result.status == "failed" and "IndexError" in result.message
+
+
+def test_pause_reference_and_a_plain_rule_pass():
+    assert cd.check_pauses(cd.reference_pauses).passed
+
+    def plain(t, p, min_gap, max_motion):
+        gap = np.diff(t)
+        motion = np.linalg.norm(np.diff(p, axis=0), axis=1)
+        return np.flatnonzero((gap > min_gap) & (motion < max_motion))
+
+    assert cd.check_pauses(plain).passed
+
+
+def test_pause_wrong_answers_fail_with_hints():
+    def gap_only(t, p, min_gap, max_motion):
+        return np.flatnonzero(np.diff(t) > min_gap)
+
+    def after_gap(t, p, min_gap, max_motion):
+        return cd.reference_pauses(t, p, min_gap, max_motion) + 1
+
+    assert "moved 5 cm" in cd.check_pauses(gap_only).message
+    assert "one too high" in cd.check_pauses(after_gap).message
+
+
+def test_bic_reference_matches_scikit_learn():
+    from sklearn.mixture import GaussianMixture
+
+    rng = np.random.default_rng(0)
+    data = np.vstack([rng.normal(0, 1, (150, 3)), rng.normal(4, 0.5, (150, 3))])
+    for k in (1, 2, 4):
+        model = GaussianMixture(k, random_state=0).fit(data)
+        log_l = model.score(data) * len(data)
+        assert np.isclose(cd.reference_gmm_bic(log_l, k, 3, len(data)), model.bic(data))
+    assert cd.check_gmm_bic(cd.reference_gmm_bic).passed
+
+
+def test_bic_wrong_answers_fail_with_hints():
+    def sign(log_l, k, d, n):
+        p = (k - 1) + k * d + k * d * (d + 1) // 2
+        return 2 * log_l + p * np.log(n)
+
+    def no_weights(log_l, k, d, n):
+        return -2 * log_l + (k * d + k * d * (d + 1) // 2) * np.log(n)
+
+    def aic(log_l, k, d, n):
+        return -2 * log_l + 2 * ((k - 1) + k * d + k * d * (d + 1) // 2)
+
+    assert "wrong sign" in cd.check_gmm_bic(sign).message
+    assert "weights" in cd.check_gmm_bic(no_weights).message
+    assert "AIC" in cd.check_gmm_bic(aic).message

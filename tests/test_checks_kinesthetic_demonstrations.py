@@ -82,3 +82,18 @@ def test_stub_is_not_done_and_crash_is_a_failure():
     assert kd.check_contact_onset(stub).status == "not_done"
     crash = kd.check_contact_onset(lambda demo, th, dur: demo.no_such_field)
     assert crash.status == "failed" and "raised" in crash.message
+
+
+def test_contact_force_reference_passes():
+    result = kd.check_contact_force(kd.reference_contact_force)
+    assert result.passed, str(result)
+
+
+def test_contact_force_wrong_frame_and_wrong_sign_fail_with_hints():
+    from segdmp import quaternion
+
+    check = kd.check_contact_force
+    assert "tool frame" in check(lambda q, reading, human: reading - human).message
+    inverse = check(lambda q, r, h: quaternion.rotate(quaternion.conjugate(q), r) - h)
+    assert "wrong way" in inverse.message
+    assert "added" in check(lambda q, r, h: quaternion.rotate(q, r) + h).message

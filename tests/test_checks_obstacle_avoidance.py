@@ -56,3 +56,24 @@ def test_stub_is_not_done():
         raise NotImplementedError()
 
     assert oa.check_repulsive_force(stub).status == "not_done"
+
+
+def _firas(position, obstacle, eta, rho, power=2, sign=1.0):
+    offset = position - obstacle
+    d = np.linalg.norm(offset)
+    if d >= rho:
+        return np.zeros(3)
+    return sign * eta * (1 / d - 1 / rho) / d**power * offset / d
+
+
+def test_gradient_written_from_the_potential_passes():
+    assert oa.check_potential_gradient(_firas).passed
+
+
+def test_gradient_wrong_answers_fail_with_hints():
+    attracting = oa.check_potential_gradient(lambda p, o, e, r: _firas(p, o, e, r, sign=-1.0))
+    assert "MINUS" in attracting.hint
+    one_power = oa.check_potential_gradient(lambda p, o, e, r: _firas(p, o, e, r, power=1))
+    assert "not -1/d" in one_power.hint
+    no_cut = oa.check_potential_gradient(lambda p, o, e, r: _firas(p, o, e, 10.0))
+    assert not no_cut.passed

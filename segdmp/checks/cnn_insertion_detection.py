@@ -7,7 +7,13 @@ import numpy as np
 from segdmp.checks._core import Mismatch, checker
 from segdmp.cnn import NEGATIVE_COVERAGE, POSITIVE_COVERAGE, insertion_coverage, window_labels
 
-__all__ = ["check_window_label", "reference_window_label", "window_label_cases"]
+__all__ = [
+    "check_window_label",
+    "reference_window_label",
+    "window_label_cases",
+    "check_hysteresis_switch",
+    "reference_hysteresis_switch",
+]
 
 
 def reference_window_label(window_start, window_length, insertion_start, insertion_end):
@@ -207,3 +213,72 @@ def check_window_label(window_label) -> str:
         "+ window_length, insertion_end) - max(window_start, insertion_start)); then 1 if r >= "
         "0.7, 0 if r <= 0.3, else None",
     )
+
+
+def reference_hysteresis_switch(signal, on, off) -> np.ndarray:
+    """The state of a hysteresis switch at every sample (the library's baseline rule).
+
+    Off at the start; on at the first sample ``> on``; off again at the first later sample
+    ``< off``; in between it keeps its state. :func:`segdmp.cnn.hysteresis_segments` returns
+    the same switch as ``[start, end)`` runs.
+    """
+    from segdmp.cnn import hysteresis_segments
+
+    signal = np.asarray(signal, dtype=float)
+    state = np.zeros(signal.shape, dtype=bool)
+    for start, end in hysteresis_segments(signal, on, off):
+        state[start:end] = True
+    return state
+
+
+def _hysteresis_cases():
+    # (signal in N, on, off): rises above `on`, dips between the thresholds, then falls below `off`
+    plateau = np.array([0, 1, 3, 6, 4, 3.5, 6, 2, 0.5, 3, 4, 0.2, 7, 7], dtype=float)
+    rng = np.random.default_rng(4)
+    noisy = np.clip(
+        np.repeat([0.0, 8.0, 3.0, 8.0, 0.0, 3.5, 0.0], 20) + rng.normal(0, 1, 140), 0, None
+    )
+    return [(plateau, 5.0, 1.0), (noisy, 5.0, 2.0), (plateau[::-1].copy(), 3.8, 3.0)]
+
+
+@checker("a force switch with hysteresis")
+def check_hysteresis_switch(hysteresis_switch) -> str:
+    """Check ``hysteresis_switch(signal, on, off)``: a boolean array, True while switched on."""
+    for n, (signal, on, off) in enumerate(_hysteresis_cases()):
+        got = hysteresis_switch(signal.copy(), on, off)
+        if got is None:
+            raise Mismatch("your function returned None", "return one True/False per sample")
+        got = np.asarray(got)
+        want = reference_hysteresis_switch(signal, on, off)
+        if got.shape != want.shape:
+            raise Mismatch(
+                f"case {n}: returned shape {got.shape}, expected {want.shape}",
+                "one True/False per sample of the signal",
+            )
+        got = got.astype(bool)
+        if np.array_equal(got, want):
+            continue
+        if np.array_equal(got, signal > on):
+            raise Mismatch(
+                f"case {n}: the switch goes off as soon as the force drops below `on`",
+                "that is a plain threshold: once on, stay on until the force falls below `off`",
+            )
+        if np.array_equal(got, signal > off):
+            raise Mismatch(
+                f"case {n}: the switch goes on above `off`",
+                "switch on only above `on`; `off` is only for switching off",
+            )
+        if np.array_equal(got, ~want):
+            raise Mismatch(
+                f"case {n}: True and False are swapped",
+                "True while the switch is on (the force has been above `on` since it was last "
+                "below `off`)",
+            )
+        k = int(np.flatnonzero(got != want)[0])
+        raise Mismatch(
+            f"case {n}: at sample {k} (signal {signal[k]:.2f}) the switch is "
+            f"{'on' if got[k] else 'off'}, expected {'on' if want[k] else 'off'}",
+            "keep a state: off -> on when signal > on; on -> off when signal < off; "
+            "otherwise unchanged",
+        )
+    return f"the switch matches the library's baseline rule on {len(_hysteresis_cases())} signals"

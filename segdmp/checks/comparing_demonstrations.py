@@ -13,7 +13,14 @@ from scipy.spatial.distance import cdist
 
 from segdmp.checks._core import Mismatch, checker
 
-__all__ = ["check_dtw_cumulative_cost", "check_gmr_component_mean"]
+__all__ = [
+    "check_dtw_cumulative_cost",
+    "check_gmr_component_mean",
+    "check_pauses",
+    "reference_pauses",
+    "check_gmm_bic",
+    "reference_gmm_bic",
+]
 
 # (n, m, dims): edge cases (one row, one column) and small general ones
 _DTW_CASES = ((1, 1, 3), (1, 4, 3), (4, 1, 3), (3, 5, 3), (6, 6, 2), (7, 4, 1))
@@ -119,3 +126,133 @@ def _gmr_hint(got: np.ndarray, mean: np.ndarray, t: float) -> str:
         "mu_o + S[1:, 0] / S[0, 0] * (t - mu[0]): the cross-covariance column of time, divided "
         "by the variance of time (not its standard deviation)"
     )
+
+
+def reference_pauses(t_s, position_m, min_gap_s=0.5, max_motion_m=0.015) -> np.ndarray:
+    """The report's pause rule: indices ``k`` with ``t_{k+1} - t_k > min_gap_s`` and
+    ``|p_{k+1} - p_k| < max_motion_m`` (:func:`segdmp.segment.find_pauses`)."""
+    from segdmp.segment import find_pauses
+
+    return np.array(
+        [
+            p.index
+            for p in find_pauses(t_s, position_m, min_gap_s=min_gap_s, max_motion_m=max_motion_m)
+        ],
+        dtype=int,
+    )
+
+
+def _pause_cases():
+    rng = np.random.default_rng(8)
+    cases = []
+    for n_samples in (40, 120):
+        steps = np.full(n_samples - 1, 0.01)
+        position = np.cumsum(rng.normal(0.0, 0.002, (n_samples, 3)), axis=0)
+        gaps = rng.choice(n_samples - 1, 6, replace=False)
+        steps[gaps] = (0.7, 2.0, 0.3, 1.2, 0.9, 0.6)  # 0.3 s is too short to be a pause
+        position[gaps[3] + 1 :] += (0.05, 0.0, 0.0)  # the tool moved 5 cm across a long gap
+        position[gaps[4] + 1 :] += (0.0, 0.008, 0.0)  # 8 mm: still a pause
+        t = np.r_[0.0, np.cumsum(steps)]
+        cases.append((t, position))
+    return cases
+
+
+@checker("the pause rule")
+def check_pauses(find_pauses: Callable) -> str:
+    """Check ``find_pauses(t_s, position_m, min_gap_s, max_motion_m)``: the sample before each
+    pause's gap, as an array of indices in increasing order."""
+    for n, (t, position) in enumerate(_pause_cases()):
+        got = find_pauses(t.copy(), position.copy(), 0.5, 0.015)
+        if got is None:
+            raise Mismatch("your function returned None", "return the indices, e.g. an array")
+        got = np.asarray(got).astype(int).ravel()
+        want = reference_pauses(t, position)
+        if np.array_equal(got, want):
+            continue
+        gap = np.diff(t)
+        motion = np.linalg.norm(np.diff(position, axis=0), axis=1)
+        if np.array_equal(got, want + 1):
+            raise Mismatch(
+                f"case {n}: the indices are one too high",
+                "return k, the last sample *before* the gap (np.diff puts gap k between k and k+1)",
+            )
+        if np.array_equal(got, np.flatnonzero(gap > 0.5)):
+            raise Mismatch(
+                f"case {n}: a gap across which the tool moved 5 cm counts as a pause",
+                "a pause also needs the tool nearly still: motion across the gap < max_motion_m",
+            )
+        if np.array_equal(got, np.flatnonzero(motion < 0.015)):
+            raise Mismatch(
+                f"case {n}: you found {got.size} pauses; most are ordinary samples",
+                "a pause is a time gap: t[k+1] - t[k] > min_gap_s (and little motion)",
+            )
+        raise Mismatch(
+            f"case {n}: pauses after samples {got.tolist()}, expected {want.tolist()}",
+            "k where (t[k+1] - t[k] > min_gap_s) and |p[k+1] - p[k]| < max_motion_m",
+        )
+    return f"the pauses match the report's rule on {len(_pause_cases())} logs"
+
+
+def reference_gmm_bic(log_likelihood, n_components, n_dims, n_samples) -> float:
+    """BIC of a full-covariance Gaussian mixture: ``-2 ln L + p ln N``.
+
+    ``p = (K - 1) + K D + K D (D + 1) / 2`` free parameters (mixing weights, means,
+    covariances), as scikit-learn's ``GaussianMixture.bic`` counts them.
+    """
+    k, d = int(n_components), int(n_dims)
+    p = (k - 1) + k * d + k * d * (d + 1) // 2
+    return float(-2.0 * log_likelihood + p * np.log(n_samples))
+
+
+_BIC_CASES = ((-1234.5, 3, 4, 2200), (810.0, 14, 4, 2200), (-50.0, 1, 2, 30), (-3.0, 5, 3, 100))
+
+
+@checker("the BIC of a Gaussian mixture")
+def check_gmm_bic(gmm_bic: Callable) -> str:
+    """Check ``gmm_bic(log_likelihood, n_components, n_dims, n_samples)``.
+
+    ``log_likelihood`` is the total (summed over the samples) natural-log likelihood.
+    """
+    for n, (log_l, k, d, n_samples) in enumerate(_BIC_CASES):
+        got = gmm_bic(log_l, k, d, n_samples)
+        if got is None:
+            raise Mismatch("your function returned None", "return the BIC, one number")
+        got = float(got)
+        want = reference_gmm_bic(log_l, k, d, n_samples)
+        if np.isclose(got, want, rtol=1e-9):
+            continue
+        p = (k - 1) + k * d + k * d * (d + 1) // 2
+        wrong = {
+            "the log-likelihood has the wrong sign": (
+                2.0 * log_l + p * np.log(n_samples),
+                "BIC = -2 ln L + p ln N: a better fit (larger L) gives a smaller BIC",
+            ),
+            "the mixing weights are not counted": (
+                want - (k - 1) * np.log(n_samples),
+                "K weights that sum to 1 are K - 1 free parameters",
+            ),
+            "each covariance is counted with D^2 parameters": (
+                want + k * d * (d - 1) / 2 * np.log(n_samples),
+                "a covariance matrix is symmetric: D (D + 1) / 2 free entries",
+            ),
+            "the covariances are counted as diagonal": (
+                want - k * d * (d - 1) / 2 * np.log(n_samples),
+                "the kit's mixtures have full covariances: D (D + 1) / 2 entries each",
+            ),
+            "the penalty uses log10": (
+                -2.0 * log_l + p * np.log10(n_samples),
+                "the penalty is p times the natural log of the number of samples",
+            ),
+            "that is the AIC (penalty 2 p)": (
+                -2.0 * log_l + 2 * p,
+                "BIC's penalty grows with the data: p ln N",
+            ),
+        }
+        for message, (value, hint) in wrong.items():
+            if np.isclose(got, value, rtol=1e-9):
+                raise Mismatch(f"case {n}: {message}", hint)
+        raise Mismatch(
+            f"case {n}: K = {k}, D = {d}, N = {n_samples}: BIC {got:.2f}, expected {want:.2f}",
+            "BIC = -2 ln L + p ln N with p = (K - 1) + K D + K D (D + 1) / 2",
+        )
+    return f"the BIC matches the reference on {len(_BIC_CASES)} mixtures"

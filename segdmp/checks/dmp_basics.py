@@ -6,7 +6,12 @@ import numpy as np
 
 from segdmp.checks._core import Mismatch, checker
 
-__all__ = ["check_delta_rule", "reference_delta_rule_step"]
+__all__ = [
+    "check_delta_rule",
+    "reference_delta_rule_step",
+    "check_canonical_euler",
+    "reference_canonical_euler",
+]
 
 
 def reference_delta_rule_step(weights, y_demo_at_centres, y_at_centres, learning_rate):
@@ -81,3 +86,93 @@ def check_delta_rule(delta_rule_step) -> str:
             "w_new = w + mu * (y_demo_at_centres - y_at_centres)",
         )
     return f"eq. 9 matches the reference on {len(_cases())} cases"
+
+
+def _canonical_rate(t, total_s, alpha_v, t_delay_s, *, sign=-1.0, gain=True, delay=True):
+    # e^{a x} / (1 + e^{a x})^2 written as 1 / (4 cosh^2(a x / 2)): no overflow for any x.
+    x = alpha_v * (total_s + (t_delay_s if delay else 0.0) - np.asarray(t, dtype=float))
+    return sign * (alpha_v if gain else 1.0) / (4.0 * np.cosh(0.5 * x) ** 2)
+
+
+def _euler(t_s, rate) -> np.ndarray:
+    t = np.asarray(t_s, dtype=float)
+    v = np.empty_like(t)
+    v[0] = 1.0
+    for k in range(t.size - 1):
+        v[k + 1] = v[k] + (t[k + 1] - t[k]) * rate[k]
+    return v
+
+
+def reference_canonical_euler(t_s, total_s, alpha_v, t_delay_s) -> np.ndarray:
+    """Eq. 6 integrated with explicit Euler steps from ``v = 1`` at ``t_s[0]``.
+
+    ``v_{k+1} = v_k + (t_{k+1} - t_k) dv/dt(t_k)`` with
+    ``dv/dt = -alpha_v e^{alpha_v (T + t_delay - t)} / (1 + e^{alpha_v (T + t_delay - t)})^2``.
+    """
+    return _euler(t_s, _canonical_rate(t_s, total_s, alpha_v, t_delay_s))
+
+
+_CANONICAL_CASES = (
+    # (time grid, T, alpha_v, t_delay)
+    (np.linspace(0.0, 3.0, 301), 2.0, 20.0, 0.3),
+    (np.linspace(0.0, 1.5, 76), 1.0, 10.0, 0.2),
+    (np.r_[np.linspace(0.0, 4.0, 150), np.linspace(4.02, 6.0, 60)], 4.5, 5.0, 0.5),
+)
+
+
+@checker("the canonical system (eq. 6)")
+def check_canonical_euler(canonical_euler) -> str:
+    """Check ``canonical_euler(t_s, total_s, alpha_v, t_delay_s)``: eq. 6 by explicit Euler.
+
+    The result is ``v`` at every time of ``t_s`` (the same shape), starting at 1.
+    """
+    for n, (t, total, alpha, delay) in enumerate(_CANONICAL_CASES):
+        got = canonical_euler(t.copy(), total, alpha, delay)
+        if got is None:
+            raise Mismatch("your function returned None", "return the array of v, one per time")
+        got = np.asarray(got, dtype=float)
+        want = reference_canonical_euler(t, total, alpha, delay)
+        if got.shape != want.shape:
+            raise Mismatch(
+                f"case {n}: returned shape {got.shape}, expected {want.shape}",
+                "one v per time of t_s, the first one the starting value 1",
+            )
+        if not np.isclose(got[0], 1.0):
+            raise Mismatch(
+                f"case {n}: v starts at {got[0]:.4f}", "the clock starts at v = 1 (t_s[0])"
+            )
+        if np.allclose(got, want, atol=1e-9):
+            continue
+
+        def wrong(t=t, total=total, alpha=alpha, delay=delay, **kwargs):
+            return _euler(t, _canonical_rate(t, total, alpha, delay, **kwargs))
+
+        if np.allclose(got, wrong(sign=1.0), atol=1e-9):
+            raise Mismatch(
+                f"case {n}: v grows to {got[-1]:.2f} instead of decaying to 0",
+                "eq. 6 has a minus sign: the clock runs down from 1 to 0",
+            )
+        if np.allclose(got, wrong(gain=False), atol=1e-9):
+            raise Mismatch(
+                f"case {n}: v ends at {got[-1]:.3f} instead of {want[-1]:.3f}",
+                "alpha_v appears twice in eq. 6: in the exponent and as the factor in front",
+            )
+        if np.allclose(got, wrong(delay=False), atol=1e-9):
+            raise Mismatch(
+                f"case {n}: v falls to 1/2 at T instead of T + t_delay",
+                "the exponent is alpha_v (T + t_delay - t): the delay keeps v near 1 until T",
+            )
+        no_dt = np.concatenate(
+            [[1.0], 1.0 + np.cumsum(_canonical_rate(t, total, alpha, delay))[:-1]]
+        )
+        if np.allclose(got, no_dt, atol=1e-9):
+            raise Mismatch(
+                f"case {n}: the step is not scaled by the time step",
+                "Euler: v_next = v + (t_next - t) * dv/dt",
+            )
+        k = int(np.argmax(np.abs(got - want)))
+        raise Mismatch(
+            f"case {n}: at t = {t[k]:.2f} s v = {got[k]:.4f}, expected {want[k]:.4f}",
+            "v[k+1] = v[k] + (t[k+1] - t[k]) * dv/dt(t[k]), with eq. 6 for dv/dt at t[k]",
+        )
+    return f"eq. 6 integrates like the reference on {len(_CANONICAL_CASES)} time grids"

@@ -9,7 +9,13 @@ import numpy as np
 from segdmp.checks._core import Mismatch, checker
 from segdmp.data import SAMPLE_RATE_HZ, Demonstration
 
-__all__ = ["check_contact_onset", "reference_contact_onset", "contact_onset_cases"]
+__all__ = [
+    "check_contact_onset",
+    "reference_contact_onset",
+    "contact_onset_cases",
+    "check_contact_force",
+    "reference_contact_force",
+]
 
 
 def reference_contact_onset(demo: Demonstration, threshold_N: float, min_duration_s: float):
@@ -161,3 +167,82 @@ def check_contact_onset(contact_onset_index) -> str:
         found = "None" if got is None else f"sample {got}"
         raise Mismatch(f"case {case.name!r}: expected {want}, got {found}", case.hint)
     return f"matches the known onset on {len(cases)} demonstrations, edge cases included"
+
+
+def reference_contact_force(quaternion_wxyz, reading_N, human_force_N) -> np.ndarray:
+    """The contact force in the base frame: ``R reading - F_human``.
+
+    The sensor reads ``F_FT = R^T (F_human + F_contact)`` in the tool frame (``R`` the tool's
+    orientation, :func:`segdmp.quaternion.rotate`), so ``F_contact = R F_FT - F_human``.
+    """
+    from segdmp import quaternion
+
+    return quaternion.rotate(quaternion_wxyz, reading_N) - np.asarray(human_force_N, dtype=float)
+
+
+def _contact_force_cases():
+    from segdmp import quaternion
+
+    rng = np.random.default_rng(11)
+    cases = [
+        # tool pointing down (turned 180 deg about x): the frames differ by the sign of y and z
+        (
+            np.tile(quaternion.from_axis_angle([1.0, 0.0, 0.0], np.pi), (2, 1)),
+            np.array([[0.0, 0.0, 5.0], [1.0, 2.0, -3.0]]),
+            np.array([[0.0, 0.0, -5.0], [0.5, 0.0, 0.0]]),
+        )
+    ]
+    n = 6
+    cases.append(
+        (
+            quaternion.normalize(rng.normal(size=(n, 4))),
+            rng.normal(0.0, 5.0, (n, 3)),
+            rng.normal(0.0, 5.0, (n, 3)),
+        )
+    )
+    return cases
+
+
+@checker("the contact force from the reading")
+def check_contact_force(contact_force) -> str:
+    """Check ``contact_force(quaternion_wxyz, reading_N, human_force_N)``: ``R F_FT - F_human``.
+
+    Arrays of shape (N, 4), (N, 3), (N, 3); the result is (N, 3), newtons, base frame.
+    """
+    from segdmp import quaternion
+
+    for n, (q, reading, human) in enumerate(_contact_force_cases()):
+        got = contact_force(q.copy(), reading.copy(), human.copy())
+        if got is None:
+            raise Mismatch("your function returned None", "return the (N, 3) contact force")
+        got = np.asarray(got, dtype=float)
+        want = reference_contact_force(q, reading, human)
+        if got.shape != want.shape:
+            raise Mismatch(
+                f"case {n}: returned shape {got.shape}, expected {want.shape}",
+                "one force (3 numbers) per sample",
+            )
+        if np.allclose(got, want, atol=1e-9):
+            continue
+        if np.allclose(got, reading - human, atol=1e-9):
+            raise Mismatch(
+                f"case {n}: the reading was used in the tool frame",
+                "the reading is in the tool frame, the hand's force in the base frame: rotate "
+                "the reading into the base frame first, quaternion.rotate(q, reading)",
+            )
+        if np.allclose(got, quaternion.rotate(quaternion.conjugate(q), reading) - human, atol=1e-9):
+            raise Mismatch(
+                f"case {n}: the reading was rotated the wrong way",
+                "F_FT = R^T F in the base frame, so F = R F_FT: rotate by q, not by its conjugate",
+            )
+        if np.allclose(got, reference_contact_force(q, reading, -human), atol=1e-9):
+            raise Mismatch(
+                f"case {n}: the hand's force was added",
+                "the reading is the sum of hand and contact: subtract the hand's force",
+            )
+        raise Mismatch(
+            f"case {n}: expected {np.round(want[0], 3).tolist()} for the first sample, got "
+            f"{np.round(got[0], 3).tolist()}",
+            "contact = quaternion.rotate(q, reading) - human_force",
+        )
+    return "R F_FT - F_human matches the reference, the tool pointing down and at random turns"

@@ -1,4 +1,5 @@
-"""Checkers for notebook 09, obstacle avoidance: the course report's repulsive force (eq. 1).
+"""Checkers for notebook 09, obstacle avoidance: the report's repulsive force (eq. 1) and the
+repulsion as the gradient of a potential.
 
 >>> from segdmp.checks import obstacle_avoidance
 >>> obstacle_avoidance.check_repulsive_force(repulsive_force)  # doctest: +SKIP
@@ -12,7 +13,7 @@ import numpy as np
 
 from segdmp.checks._core import Mismatch, checker
 
-__all__ = ["check_repulsive_force"]
+__all__ = ["check_repulsive_force", "check_potential_gradient"]
 
 # The library switches the field off within 1 mm of a point obstacle (the direction is
 # undefined there); the cases stay clear of that.
@@ -79,3 +80,70 @@ def _hint(got: np.ndarray, want: np.ndarray, distance: float, radius: float) -> 
                 "eq. 1 squares the fall-off term: (1 - d / r)**2 (the report's listing forgot it)"
             )
     return "magnitude gamma / d**2 * (1 - d / r)**2, with d the distance to the obstacle centre"
+
+
+@checker("the repulsion as a potential's gradient")
+def check_potential_gradient(potential_acceleration: Callable) -> str:
+    """Check ``potential_acceleration(position_m, obstacle_m, eta, influence_m) -> (3,)``.
+
+    For one point obstacle, ``U = (eta / 2) (1 / d - 1 / rho)^2`` for ``d < rho`` (0 outside),
+    and the acceleration is ``-grad U = eta (1 / d - 1 / rho) / d^2 n`` with ``n`` the unit
+    vector from the obstacle to the position. The reference is
+    :class:`segdmp.dmp.ObstacleGradientField` with radius 0.
+    """
+    from segdmp.dmp import ObstacleGradientField
+
+    rng = np.random.default_rng(12)
+    inside = outside = 0
+    for eta, rho in ((0.05, 0.12), (0.5, 0.06), (0.01, 0.2)):
+        obstacle = rng.uniform(-0.5, 0.5, 3)
+        field = ObstacleGradientField(obstacle[None, :], radii_m=0.0, influence_m=rho, gain=eta)
+        for _ in range(12):
+            direction = rng.normal(size=3)
+            direction /= np.linalg.norm(direction)
+            d = rng.uniform(_MIN_DISTANCE_M, 1.6 * rho)
+            position = obstacle + d * direction
+            got = np.asarray(
+                potential_acceleration(position.copy(), obstacle.copy(), eta, rho), dtype=float
+            )
+            if got.shape != (3,):
+                raise Mismatch(
+                    f"you returned shape {got.shape}, expected (3,)",
+                    "return the acceleration vector: magnitude times the unit vector",
+                )
+            want = field.acceleration(position)
+            if np.allclose(got, want, rtol=1e-9, atol=1e-12):
+                if d < rho:
+                    inside += 1
+                else:
+                    outside += 1
+                continue
+            where = "inside" if d < rho else "outside"
+            raise Mismatch(
+                f"at d = {1000 * d:.1f} mm ({where} rho = {1000 * rho:.0f} mm, eta = {eta:g}): "
+                f"got {np.round(got, 6).tolist()}, expected {np.round(want, 6).tolist()}",
+                _gradient_hint(got, want, d, rho, eta),
+            )
+    return (
+        f"-grad U matches segdmp.dmp.ObstacleGradientField at {inside} points inside and "
+        f"{outside} outside the influence radius"
+    )
+
+
+def _gradient_hint(got, want, d, rho, eta) -> str:
+    if d >= rho:
+        return "outside the influence radius U is 0, and so is its gradient"
+    if np.allclose(got, -want):
+        return "the acceleration is MINUS the gradient: it points away from the obstacle"
+    size = np.linalg.norm(got)
+    for value, hint in (
+        (
+            0.5 * eta * (1 / d - 1 / rho) ** 2,
+            "that is U itself; differentiate it with respect to d",
+        ),
+        (eta * (1 / d - 1 / rho), "the chain rule: d(1/d)/dd = -1/d^2 multiplies (1/d - 1/rho)"),
+        (eta * (1 / d - 1 / rho) / d, "d(1/d)/dd is -1/d^2, not -1/d"),
+    ):
+        if np.isclose(size, value, rtol=1e-9):
+            return hint
+    return "-grad U = eta (1/d - 1/rho) / d**2 times (position - obstacle) / d"

@@ -95,6 +95,20 @@ def test_plain_concatenation_also_keeps_moving(demo):
         assert speed[k] >= 0.5 * demo_speed[k]
 
 
+def test_refit_error_figures_of_the_docstring(demo, mid_motion_joined):
+    # join's docstring: cut at 3, 6 and 9 s, about 0.96 mm RMSE plain and 0.007 mm refitted.
+    idx = np.searchsorted(demo.t_s, [0.0, 3.0, 6.0, 9.0, 12.0])
+    plain = join(_pieces(demo, idx), refit=False).rollout().positions
+    refitted = mid_motion_joined.rollout().positions
+
+    def rmse_mm(y):
+        return 1e3 * np.sqrt(np.mean(np.sum((y - demo.positions_m) ** 2, axis=1)))
+
+    assert 0.85 < rmse_mm(plain) < 1.05
+    assert rmse_mm(refitted) < 0.01
+    assert rmse_mm(plain) > 50 * rmse_mm(refitted)
+
+
 @settings(deadline=None, max_examples=10)
 @given(shift=st.lists(st.floats(-0.1, 0.1), min_size=3, max_size=3))
 def test_a_pause_stays_a_pause_when_a_later_goal_moves(demo, joined, shift):

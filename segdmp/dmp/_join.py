@@ -33,7 +33,8 @@ def join(primitives: Sequence[SegmentedPrimitive], refit: bool = True):
     squares, on the concatenated demonstrations (the primitives keep theirs), because weights
     learned for a primitive that starts at rest do not expect the velocity the previous
     segment hands over at a mid-motion junction (on the benchmark trajectory cut at 3, 6 and
-    9 s: 0.11 mm RMSE with the plain concatenation, 0.002 mm refitted). ``refit=False``
+    9 s: 0.96 mm RMSE with the plain concatenation, 0.007 mm refitted, as
+    ``tests/test_dmp_join.py`` measures). ``refit=False``
     keeps the paper's plain concatenation, e.g. of primitives learned with the delta rule.
     (The delta rule is not used for the refit: on a joined system its iteration matrix is
     far from normal and it stalls or grows before it converges.)

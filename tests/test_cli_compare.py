@@ -104,7 +104,30 @@ def test_human_readable_summary(capsys, log_dir):
     assert code == 0
     assert "4 demonstrations, segmented by pauses" in out
     assert "DTW most similar pair" in out and "GMR error: complete" in out
-    assert "min-max scaled within this set" in out and "not 'identical'" in out
+    assert "a ranking within this set" in out and "not 'identical'" in out
+    # The matrix shows ranks 1..6 of the 6 pairs, not min-max scores: no 1.000 off the diagonal.
+    block = out.split("DTW pair ranks, 1 to 6", 1)[1].split("normalised DTW distances", 1)[0]
+    assert "1.000" not in block and "0.000" not in block
+    rows = [line.split()[1:] for line in block.strip().splitlines()[2:]]
+    assert sorted(v for row in rows for v in row if v != "-") == sorted(
+        2 * [str(r) for r in range(1, 7)]
+    )
+    assert "mm (rank 1) to" in out
+
+
+def test_pair_ranks_order_the_pairs_by_distance(capsys, log_dir):
+    code, out, _ = _run(capsys, log_dir, "--json", "--k-max", "3")
+    result = json.loads(out)
+    rank = np.array(result["dtw_pair_rank"])
+    distance = np.array(result["dtw_normalized_distance"])
+    np.testing.assert_array_equal(rank, rank.T)
+    np.testing.assert_array_equal(np.diag(rank), 0)
+    upper = np.triu_indices(4, 1)
+    assert sorted(rank[upper]) == list(range(1, 7))  # the test logs have no tied pair
+    order = np.argsort(distance[upper])
+    np.testing.assert_array_equal(rank[upper][order], np.arange(1, 7))
+    a, b = result["dtw_most_similar"]
+    assert rank[result["demos"].index(a), result["demos"].index(b)] == 1
 
 
 def test_the_analysis_is_a_library_function_returning_a_result(log_dir):

@@ -98,6 +98,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _print_summary(result: dict) -> None:
+    import numpy as np
+
     from segdmp.compare._analysis import SIMILARITY_NOTE
 
     names = result["demos"]
@@ -109,11 +111,19 @@ def _print_summary(result: dict) -> None:
         print(f"DMP error (one time base): {result['dmp_error_mm']:.2f} mm")
     a, b = result["dtw_most_similar"]
     print(f"DTW most similar pair: {a} and {b}")
-    print(f"DTW similarity ({SIMILARITY_NOTE}):")
+    distance_mm = 1000 * np.asarray(result["dtw_normalized_distance"], dtype=float)
+    off = ~np.eye(len(names), dtype=bool)
+    n_pairs = len(names) * (len(names) - 1) // 2
+    print(f"DTW pair ranks, 1 to {n_pairs} ({SIMILARITY_NOTE}):")
     width = max(len(n) for n in names)
     print(" " * width + " " + " ".join(f"{n[-6:]:>6}" for n in names))
-    for name, row in zip(names, result["dtw_similarity"], strict=True):
-        print(f"{name:>{width}} " + " ".join(f"{v:6.3f}" for v in row))
+    for name, row in zip(names, result["dtw_pair_rank"], strict=True):
+        cells = ("-" if v == 0 else str(v) for v in row)
+        print(f"{name:>{width}} " + " ".join(f"{c:>6}" for c in cells))
+    print(
+        f"normalised DTW distances: {distance_mm[off].min():.1f} mm (rank 1) to "
+        f"{distance_mm[off].max():.1f} mm (rank {n_pairs})"
+    )
     print(
         f"GMM K (BIC): complete {result['gmm_k_complete']}, piecewise {result['gmm_k_piecewise']}"
     )

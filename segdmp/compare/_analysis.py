@@ -48,8 +48,8 @@ MAX_SEED = 2**32 - 1
 """scikit-learn's largest random state."""
 
 SIMILARITY_NOTE = (
-    "min-max scaled within this set: 1.000 off the diagonal is the most similar pair of the "
-    "set and 0.000 the least similar, not 'identical' and 'unrelated'"
+    "a ranking within this set: 1 is its most similar pair and the largest number its least "
+    "similar, not 'identical' and 'unrelated'; ranks and scores from two sets do not compare"
 )
 
 
@@ -120,6 +120,7 @@ class ComparisonAnalysis:
             "dtw_normalized_distance": self.dtw_normalized_distance.tolist(),
             "dtw_similarity": self.dtw_similarity.tolist(),
             "dtw_most_similar": list(self.dtw_most_similar),
+            "dtw_pair_rank": _pair_rank(self.dtw_normalized_distance).tolist(),
             "gmm_k_range": list(self.gmm_k_range),
             "gmm_k_complete": self.gmm_k_complete,
             "gmm_k_piecewise": list(self.gmm_k_piecewise),
@@ -303,3 +304,11 @@ def load_demonstration_folder(folder: str | Path) -> tuple[list[Demonstration], 
         )
     reader = read_pose_log if csvs else Demonstration.load
     return [reader(f) for f in files], [f.stem for f in files]
+
+
+def _pair_rank(normalized_distance: np.ndarray) -> np.ndarray:
+    from segdmp.compare._similarity import DTWSimilarity
+
+    k = normalized_distance.shape[0]
+    names = [str(i) for i in range(k)]
+    return DTWSimilarity(names, normalized_distance, normalized_distance, ("0", "1")).pair_rank

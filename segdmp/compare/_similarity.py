@@ -11,6 +11,8 @@ For every pair the report computes the normalised DTW distance
 so the most similar pair scores exactly 1.000 and the least similar 0.000 (when all pairs are
 equally far apart, every score is 1). The scores rank pairs *within one set*; they are not
 comparable across sets, and 1.000 does not mean "identical" (the report's demo1/demo2).
+:attr:`DTWSimilarity.pair_rank` states the same ranking without a score that reads as a
+likeness: 1 for the most similar of the set's pairs, ``K (K - 1) / 2`` for the least similar.
 """
 
 from __future__ import annotations
@@ -45,6 +47,21 @@ class DTWSimilarity:
     normalized_distance: np.ndarray
     similarity: np.ndarray
     most_similar: tuple[str, str]
+
+    @property
+    def pair_rank(self) -> np.ndarray:
+        """(K, K) int array: each pair's rank within the set by normalised distance.
+
+        1 is the closest pair, ``K (K - 1) / 2`` the farthest; equal distances share the lower
+        rank; 0 on the diagonal (a sequence is not ranked against itself).
+        """
+        k = len(self.names)
+        upper = np.triu_indices(k, 1)
+        distances = self.normalized_distance[upper]
+        ranks = 1 + np.searchsorted(np.sort(distances), distances, side="left")
+        out = np.zeros((k, k), dtype=np.int64)
+        out[upper] = ranks
+        return out + out.T
 
 
 def dtw_similarity(

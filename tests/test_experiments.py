@@ -127,3 +127,49 @@ def test_insertion_path_error():
     assert insertion_path_error_m(longer + [0.0005, 0, 0], path, (0, 0, 0)) == pytest.approx(0.0005)
     with pytest.raises(ValueError, match="needs executed points"):
         insertion_path_error_m(np.zeros((0, 3)), path, (0, 0, 0))
+
+
+def test_phases_plot_has_a_title_and_legends_outside_the_axes():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from segdmp import sim
+    from segdmp.experiments import plot_phases
+    from segdmp.segment import segment_task
+
+    demo = sim.teach("usb", seed=0)
+    fig = plot_phases(demo, segment_task(demo))
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    assert "five phases" in fig._suptitle.get_text()
+    legends = list(fig.legends) + [ax.get_legend() for ax in fig.axes]
+    assert len(legends) == 4 and all(legend is not None for legend in legends)
+    for legend in legends:
+        box = legend.get_window_extent(renderer)
+        for ax in fig.axes:
+            assert not box.overlaps(ax.get_window_extent(renderer)), "a legend covers a plot"
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == [
+        "initial approach",
+        "pickup",
+        "insertion approach",
+        "insertion",
+        "retraction",
+    ]
+
+
+def test_execution_recording_is_labelled_by_phase_window():
+    from segdmp.data import Demonstration, Phase
+    from segdmp.experiments._pipeline import _with_phases
+
+    t = np.arange(0, 10.0, 0.008)
+    recording = Demonstration(
+        t_s=t,
+        position_m=np.zeros((t.size, 3)),
+        quaternion_wxyz=np.tile([1.0, 0.0, 0.0, 0.0], (t.size, 1)),
+    )
+    windows = {"initial_approach": (0.0, 4.0), "pickup": (4.0, 6.0), "insertion": (6.0, 9.0)}
+    phase = _with_phases(recording, windows).phase
+    assert phase[t < 4.0].tolist() == [int(Phase.INITIAL_APPROACH)] * int(np.sum(t < 4.0))
+    assert set(phase[(t > 4.01) & (t < 5.99)]) == {int(Phase.PICKUP)}
+    assert set(phase[(t > 6.01) & (t < 8.99)]) == {int(Phase.INSERTION)}
+    assert set(phase[t > 9.01]) == {int(Phase.OTHER)}

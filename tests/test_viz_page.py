@@ -428,3 +428,22 @@ def test_key_reduction_keeps_linear_interpolation_within_tolerance(seed, n, tole
     # keys further apart than one frame differ by at most max_step (adjacent ones cannot split)
     spread = np.abs(np.diff(values[keys], axis=0)).max(axis=1)
     assert np.all(spread[np.diff(keys) > 1] <= max_step + 1e-12)
+
+
+def test_page_has_a_title_legend_and_caption(tmp_path):
+    from segdmp.data import Phase
+
+    demo = synthetic_demo()
+    phase = np.full(demo.n_samples, int(Phase.INITIAL_APPROACH), dtype=np.int8)
+    phase[demo.n_samples // 2 :] = int(Phase.INSERTION)
+    labelled = demo.replace(phase=phase)
+    page = write_scene_page(
+        labelled, tmp_path / "p.html", title="An <execution>", caption="what & why"
+    ).read_text()
+    overlay = page[page.index('<div id="segdmp-overlay"') :]
+    assert "An &lt;execution&gt;" in overlay and "what &amp; why" in overlay  # escaped
+    legend = re.search(r'<ul id="segdmp-legend"[^>]*>(.*?)</ul>', overlay).group(1)
+    assert re.findall(r"</span>([^<]+)</li>", legend) == ["initial approach", "insertion"]
+    assert overlay.index("</div>") < overlay.index("</body>")
+    unlabelled = write_scene_page(demo.replace(phase=None), tmp_path / "q.html").read_text()
+    assert "TCP path</li>" in unlabelled and 'id="segdmp-caption"' not in unlabelled

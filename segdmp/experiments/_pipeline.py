@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from segdmp._atomic import atomic_write_bytes, atomic_write_text
-from segdmp.data import Demonstration
+from segdmp.data import PHASE_COLOURS, Demonstration, Phase
 from segdmp.experiments._generalization import execute_primitive
 from segdmp.experiments._task_primitive import DEFAULT_SPEED_FACTORS, learn_segmented
 from segdmp.segment import PHASE_NAMES, TaskSegmentation, ground_truth_detector, segment_task
@@ -104,36 +104,71 @@ def _save_figure(fig, path: Path) -> None:
     atomic_write_bytes(path, buffer.getvalue())
 
 
-def plot_phases(demo: Demonstration, segmentation: TaskSegmentation):
-    """Forces, torques and velocities of the demonstration with the five phases shaded."""
+def plot_phases(demo: Demonstration, segmentation: TaskSegmentation, title: str | None = None):
+    """Forces, torques and velocities of the demonstration with the five phases shaded.
+
+    The phases take the kit's phase colours (:data:`segdmp.data.PHASE_COLOURS`, as the 3-D pages);
+    the legends sit outside the axes, above them (phases) and to their right (signals), so no
+    curve is hidden. ``title`` defaults to one naming the demonstration's task.
+    """
     import matplotlib.pyplot as plt
 
     t = demo.t_s - demo.t_s[0]
-    fig, axes = plt.subplots(3, 1, figsize=(9, 6.5), sharex=True)
+    fig, axes = plt.subplots(3, 1, figsize=(10, 7), sharex=True)
     signals = [
         (demo.force_N, "force [N]", ("Fx", "Fy", "Fz")),
         (demo.torque_Nm, "torque [N m]", ("Tx", "Ty", "Tz")),
         (demo.linear_velocity_mps, "velocity [m/s]", ("Vx", "Vy", "Vz")),
     ]
-    colours = plt.cm.Pastel1(np.arange(len(PHASE_NAMES)))
+    line_colours = ("black", "tab:cyan", "tab:olive")  # none of them a phase colour
+    spans = []
     for ax, (values, label, names) in zip(axes, signals, strict=True):
-        for j, name in enumerate(PHASE_NAMES):
+        for name in PHASE_NAMES:
             a, b = segmentation.phases[name]
-            ax.axvspan(
+            span = ax.axvspan(
                 t[a],
                 t[min(b, len(t) - 1)],
-                color=colours[j],
-                alpha=0.6,
-                label=name.replace("_", " ") if ax is axes[0] else None,
+                color=PHASE_COLOURS[Phase[name.upper()]],
+                alpha=0.18,
+                lw=0,
+                label=name.replace("_", " "),
             )
-        for k in range(3):
-            ax.plot(t, values[:, k], lw=0.8, label=names[k])
+            if ax is axes[0]:
+                spans.append(span)
+        lines = [
+            ax.plot(t, values[:, k], lw=0.8, color=line_colours[k], label=names[k])[0]
+            for k in range(3)
+        ]
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
-    axes[0].legend(ncol=4, fontsize=7, loc="upper left")
+        ax.legend(
+            handles=lines, loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8, frameon=False
+        )
+    fig.legend(
+        handles=spans,
+        loc="upper center",
+        bbox_to_anchor=(0.45, 0.955),
+        ncol=len(PHASE_NAMES),
+        fontsize=8,
+        frameon=False,
+    )
+    task = demo.metadata.get("task") if isinstance(demo.metadata, dict) else None
+    fig.suptitle(
+        title or f"The demonstration{f' ({task})' if task else ''} and its five phases",
+        fontsize=11,
+    )
     axes[-1].set_xlabel("time [s]")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 0.92))
     return fig
+
+
+def _with_phases(recording: Demonstration, windows: Mapping[str, tuple[float, float]]):
+    """The recording with each sample labelled by the primitive's phase window it falls in."""
+    phase = np.full(recording.n_samples, int(Phase.OTHER), dtype=np.int8)
+    for name, (start_s, end_s) in windows.items():
+        inside = (recording.t_s >= start_s - 1e-9) & (recording.t_s <= end_s + 1e-9)
+        phase[inside & (phase == int(Phase.OTHER))] = int(Phase[name.upper()])
+    return recording.replace(phase=phase)
 
 
 def _plot_paths(demo: Demonstration, outcome, offset_m):
@@ -253,7 +288,18 @@ def run_pipeline(
         if render and outcome.recording is not None:
             from segdmp.viz import write_scene_page
 
-            write_scene_page(outcome.recording, out / "execution.html")
+            windows = primitive.phase_windows_s(speed_factors)
+            moved_mm = ", ".join(f"{v:+.1f}" for v in 1000 * offset)
+            write_scene_page(
+                _with_phases(outcome.recording, windows),
+                out / "execution.html",
+                title=f"Segmented DMP executed: {task}, target moved ({moved_mm}) mm",
+                caption=(
+                    f"The executed TCP path, coloured by the primitive's phase; "
+                    f"{'success' if outcome.success else 'failure'}, peak contact force "
+                    f"{outcome.peak_force_N:.1f} N. Drag to turn, scroll to zoom."
+                ),
+            )
             files["scene_page"] = "execution.html"
         timings["report"] = time.perf_counter() - started
         atomic_write_text(out / "summary.json", json.dumps(result.summary(), indent=2) + "\n")

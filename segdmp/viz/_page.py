@@ -603,6 +603,8 @@ def scene_page_html(
     flange_link: str = "tool0",
     grasp_distance_m: float = 0.02,
     loop: bool = True,
+    title: str | None = None,
+    caption: str | None = None,
 ) -> str:
     """The page's HTML for one demonstration (parameters as :func:`write_scene_page`)."""
     if not np.isfinite(fps) or not 1.0 <= fps <= 125.0:
@@ -616,7 +618,39 @@ def scene_page_html(
     builder.draw_gripper(gripper_parent)
     builder.draw_scene(objects, tcp, grasp_distance_m)
     builder.draw_path()
-    return builder.finish(loop)
+    return _with_overlay(builder.finish(loop), demo, title, caption)
+
+
+def _with_overlay(page: str, demo: Demonstration, title: str | None, caption: str | None) -> str:
+    """The page with a title, a legend of the path's colours and a caption over the view."""
+    import html
+
+    if title is None:
+        title = Path(str(demo.source)).name if demo.source else "Demonstration"
+    if demo.phase is not None:
+        present = [Phase(int(p)) for p in np.unique(demo.phase)]
+        entries = [(PHASE_COLOURS[p], p.name.lower().replace("_", " ")) for p in present]
+    else:
+        entries = [(_PATH_COLOUR, "TCP path")]
+    items = "".join(
+        '<li><span style="display:inline-block;width:1.6em;height:0.35em;margin-right:0.4em;'
+        f'vertical-align:middle;background:rgb({",".join(str(round(255 * c)) for c in colour)})">'
+        f"</span>{html.escape(label)}</li>"
+        for colour, label in entries
+    )
+    overlay = (
+        '<div id="segdmp-overlay" style="position:fixed;top:8px;left:8px;max-width:30em;'
+        "padding:6px 10px;background:rgba(255,255,255,0.85);border-radius:4px;"
+        'font:13px sans-serif;color:#222;pointer-events:none;z-index:10">'
+        f'<div id="segdmp-title" style="font-weight:bold;font-size:15px">{html.escape(title)}</div>'
+        f'<ul id="segdmp-legend" style="list-style:none;margin:4px 0;padding:0">{items}</ul>'
+        + (f'<div id="segdmp-caption">{html.escape(caption)}</div>' if caption else "")
+        + "</div>"
+    )
+    closing = page.rfind("</body>")
+    if closing < 0:
+        return page + overlay
+    return page[:closing] + overlay + page[closing:]
 
 
 def _translation(p: Sequence[float]) -> np.ndarray:
@@ -656,6 +690,8 @@ def write_scene_page(
     grasp_distance_m: float = 0.02,
     loop: bool = True,
     max_bytes: int = MAX_PAGE_BYTES,
+    title: str | None = None,
+    caption: str | None = None,
 ) -> Path:
     """Write a self-contained, animated meshcat page of a demonstration; return its path.
 
@@ -690,6 +726,9 @@ def write_scene_page(
         Replay the animation for about an hour instead of once.
     max_bytes : int
         Size limit of the page.
+    title, caption : str, optional
+        Shown over the view (top left) with a legend of the path's colours: its phases, or
+        "TCP path" when the demonstration has no phase labels. Default title: the source's name.
     """
     path = Path(path)
     if path.suffix.lower() not in (".html", ".htm"):
@@ -697,7 +736,15 @@ def write_scene_page(
     rate = float(fps)
     while True:
         page = scene_page_html(
-            demo, scene_urdfs, rate, robot_urdf, flange_link, grasp_distance_m, loop
+            demo,
+            scene_urdfs,
+            rate,
+            robot_urdf,
+            flange_link,
+            grasp_distance_m,
+            loop,
+            title=title,
+            caption=caption,
         )
         size = len(page.encode("utf-8"))
         if size <= max_bytes:

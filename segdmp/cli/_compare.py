@@ -2,9 +2,10 @@
 
 Reads every pose-log CSV (:func:`segdmp.io.read_pose_log`) or demonstration file (``.npz``) in
 DIR and prints :func:`segdmp.compare.analyse_demonstrations`: segments, DMP reproduction
-errors on one time base, the DTW similarity matrix (a ranking within the set: min-max scaled,
-so 1.000 off the diagonal is the most similar pair of this set, not "identical") and complete
-vs piecewise GMM/GMR models. ``--json`` prints one JSON object; progress goes to stderr.
+errors on one time base, the DTW comparison of every pair as its rank within the set (1 the
+most similar pair of this set, not "identical") beside the normalised distances in mm, and
+complete vs piecewise GMM/GMR models. ``--json`` prints one JSON object (with the report's
+min-max scaled ``dtw_similarity`` and the ranks ``dtw_pair_rank``); progress goes to stderr.
 """
 
 from __future__ import annotations

@@ -98,6 +98,12 @@ def test_pipeline_command_prints_a_summary(tmp_path):
     assert summary["peak_force_N"] > 0
     for name in ("summary.json", "phases.png", "paths.png", "execution.html"):
         assert (out / name).is_file(), name
+    # The execution page: a title, a caption and the path coloured by the primitive's phases.
+    page = (out / "execution.html").read_text()
+    overlay = page[page.index('<div id="segdmp-overlay"') :]
+    assert "Segmented DMP executed: usb" in overlay and 'id="segdmp-caption"' in overlay
+    for phase in ("initial approach", "pickup", "insertion approach", "insertion", "retraction"):
+        assert f"</span>{phase}</li>" in overlay, phase
     assert json.loads((out / "summary.json").read_text())["phases"] == summary["phases"]
 
 

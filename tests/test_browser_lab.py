@@ -40,7 +40,6 @@ REPO_ROOT = Path(__file__).resolve().parent.parent
 CHROMIUM = find_chromium()
 STUDENT = "notebooks/02_dmp_basics.ipynb"
 SOLUTION = "solutions/00_welcome.ipynb"
-SLIDER_CELL = 19  # 02's ipywidgets.interact cell (its redraw draws the goal it is given)
 SCENE_CELL = 9  # 00's cell that writes and shows the welcome scene
 STORED_DIR = "build/browser-test"  # git-ignored, removed afterwards
 
@@ -301,7 +300,12 @@ def test_student_notebook_runs_with_its_exercises_not_done_and_a_live_slider(pag
         assert "NOT DONE" in text, f"check cell {exercise.check_index} printed {text!r}"
 
     # The goal slider renders, and moving it redraws the plot below it.
-    interact = cell(page, SLIDER_CELL)
+    slider_cell = next(
+        index
+        for index, source in enumerate(c.source for c in solution.cells)
+        if "ipywidgets.interact(" in source
+    )
+    interact = cell(page, slider_cell)
     slider = interact.locator(".widget-slider").first
     slider.scroll_into_view_if_needed()
     assert slider.is_visible() and slider.bounding_box()["width"] > 50
@@ -319,7 +323,7 @@ def test_student_notebook_runs_with_its_exercises_not_done_and_a_live_slider(pag
             const img = cells[index].querySelector('.jp-OutputArea-output img');
             return img && img.getAttribute('src') !== old;
         }""",
-        arg=[PANEL, SLIDER_CELL, image_before],
+        arg=[PANEL, slider_cell, image_before],
         timeout=60_000,
     )
     shot_after = screenshot_rgb(interact.locator(".jp-OutputArea-output img").first)

@@ -170,7 +170,7 @@ def test_errors_are_one_line_naming_the_problem(capsys, tmp_path, log_dir):
     for option, value, message in (
         ("--dtw-max-points", "0", "--dtw-max-points must be in [2, 20000], got 0"),
         ("--seed", "-1", "--seed must be in [0, 4294967295], got -1"),
-        ("--dmp-kernels", "100000", "--dmp-kernels must be in [1, 1000], got 100000"),
+        ("--dmp-kernels", "100000", "--dmp-kernels must be in [2, 1000], got 100000"),
         ("--k-max", "2.7", "--k-max must be an integer, got '2.7'"),
     ):
         with pytest.raises(SystemExit) as exit_info:  # refused by the parser, before any work

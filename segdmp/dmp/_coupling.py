@@ -160,25 +160,29 @@ class ForceCoupling:
     stays a unit quaternion (to first order the two agree).
 
     The same object drives a :class:`segdmp.dmp.Runner` and the simulated cell
-    (:func:`segdmp.sim.execute`, which low-passes the wrench at 20 Hz first).
+    (:func:`segdmp.sim.execute`, which low-passes the wrench at 2 Hz first and takes it about
+    the held part's leading point, see :class:`segdmp.sim.ForceControlled`).
 
     Parameters
     ----------
     gain_m_per_N : float
-        ``K_F``, metres of setpoint offset per newton (compliance); default 0.05 mm/N. In
-        contact the setpoint loop closes through the arm's stiffness: with the simulated UR5's
-        ~4.5-6 kN/m at the TCP its gain is ``K_F * 6000``; keep it below ~0.5.
+        ``K_F``, metres of setpoint offset per newton (compliance); default 8e-5 (0.08 mm/N).
+        In contact the setpoint loop closes through the arm's stiffness ``k``; its gain per
+        control period is ``K_F k alpha`` for a low-pass filter whose per-sample factor is
+        ``alpha``. The simulated UR5 is 45-63 kN/m along its stiffest axis
+        (:func:`segdmp.sim.tcp_stiffness`), so the default needs the cell's 2 Hz filter
+        (alpha = 0.096); unfiltered, K_F must stay below ~1e-5.
     gain_rad_per_Nm : float
-        ``K_M``, radians per newton metre; default 2e-4 rad/(N m). The loop gain is
-        ``K_M * ~2000 N m/rad`` (the executing wrist); keep it below ~2.5e-4, above that the
-        wrist oscillates in contact. (The paper tuned its gains empirically.)
+        ``K_M``, radians per newton metre; default 1e-3 rad/(N m), per-period gain
+        ``K_M k_rot alpha`` with the wrist's 0.9-2 kN m/rad. (The paper tuned its gains
+        empirically; ``bench/force_control.py`` sweeps them in the cell.)
     start_s, end_s : float or None
         Apply the controller only in this time window of the trajectory (e.g. the insertion
         segment); None means from the start / to the end.
     """
 
-    gain_m_per_N: float = 5e-5
-    gain_rad_per_Nm: float = 2e-4
+    gain_m_per_N: float = 8e-5
+    gain_rad_per_Nm: float = 1e-3
     start_s: float | None = None
     end_s: float | None = None
 

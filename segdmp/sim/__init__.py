@@ -81,9 +81,16 @@ from segdmp.sim._controllers import (
     controller_factory,
     force_controlled,
     register_controller,
+    tcp_stiffness,
 )
 from segdmp.sim._episode import Command, Controller, Monitor, Observation, run_episode
-from segdmp.sim._execute import execute, gripper_events_of, insertion_window_of, replay
+from segdmp.sim._execute import (
+    compliance_centre_in_tool,
+    execute,
+    gripper_events_of,
+    insertion_window_of,
+    replay,
+)
 from segdmp.sim._grasp import GraspModel
 from segdmp.sim._human import DemonstratorStyle, HumanTeacher
 from segdmp.sim._monitors import GroundTruthLabels, OutcomeMonitor
@@ -126,6 +133,8 @@ __all__ = [
     "register_controller",
     "controller_factory",
     "force_controlled",
+    "tcp_stiffness",
+    "compliance_centre_in_tool",
     "OutcomeMonitor",
     "GroundTruthLabels",
     "DemonstratorStyle",

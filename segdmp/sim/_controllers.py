@@ -34,12 +34,18 @@ __all__ = [
     "register_controller",
     "controller_factory",
     "force_controlled",
+    "tcp_stiffness",
 ]
 
 SETTLE_S = 0.5
 """Time the last pose is held after a trajectory ends, before the outcome is judged."""
 START_SETTLE_S = 0.2
 """Time the arm rests at the first pose before the trajectory starts."""
+WINDOW_LEAD_S = 0.25
+"""The force controller is switched on this long before the insertion's labelled start (the
+demonstration's first contact), so a replay that touches a few ticks early is already
+compliant; in free space it sees only the sensor's noise and bias (a shift of a few micrometres
+at the default gains)."""
 
 
 def _as_pose_trajectory(trajectory) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -234,21 +240,45 @@ class TrajectoryTracker:
 class ForceControlled:
     """The paper's force P-controller (eqs. 13-14) around a :class:`TrajectoryTracker`.
 
-    While ``coupling.active(t)`` on the trajectory's clock, the wrench low-passed at 20 Hz
-    shifts and turns the tracker's target: ``y = y_T + K_F q F q^-1`` and
-    ``q = exp(K_M q M q^-1) q_T``, with ``q`` the measured orientation
-    (:meth:`segdmp.dmp.ForceCoupling.offset`). Its gains must keep ``K_F`` x 4.5 kN/m and
-    ``K_M`` x 2000 N m/rad below ~0.5 or the set-point loop oscillates in contact.
+    While ``coupling.active(t)`` on the trajectory's clock, the wrench, taken about the
+    compliance centre ``centre_in_tool_m`` (tool frame; the held part's leading point in an
+    execution, see :func:`segdmp.sim.execute`) and low-passed at :attr:`CUTOFF_HZ`, shifts
+    and turns the tracker's target: ``y = y_T + K_F q F q^-1`` and ``q = exp(K_M q M q^-1)
+    q_T``, the turn made about the centre, with ``q`` the measured orientation
+    (:meth:`segdmp.dmp.ForceCoupling.offset`). A lateral force at the part's tip then moves
+    the part sideways without tilting it, and a torque about the tip turns it about the tip,
+    the remote-compliance-centre behaviour the teaching admittance has too. After the window the
+    correction fades with the filter instead of jumping back.
+
+    Stability. In contact the target shift closes a loop through the arm's stiffness ``k``;
+    with the filter's per-tick factor ``alpha = 1 - exp(-2 pi f_c T)`` the loop's gain per
+    control period is ``g = K_F k alpha`` (``K_M k_rot alpha`` for the turn), and the loop
+    rings once ``g`` nears 1. The arm is stiffest along its extended axis
+    (:func:`tcp_stiffness` of :data:`segdmp.sim.EXECUTION_GAINS`: 45-63 kN/m and
+    0.9-2 kN m/rad over the goals of the tasks), so at a 20 Hz filter (alpha = 0.63) even
+    K_F = 5e-5 m/N rings and jams; at 2 Hz (alpha = 0.096) the default gains give
+    g <= 0.5 (``bench/force_control.py`` sweeps the gains in the cell).
     """
 
-    CUTOFF_HZ = 20.0
+    CUTOFF_HZ = 2.0
 
-    def __init__(self, tracker: TrajectoryTracker, coupling: ForceCoupling) -> None:
+    def __init__(
+        self, tracker: TrajectoryTracker, coupling: ForceCoupling, centre_in_tool_m=None
+    ) -> None:
         if not isinstance(coupling, ForceCoupling):
             raise TypeError(f"coupling must be a ForceCoupling, got {type(coupling).__name__}")
+        centre = np.zeros(3) if centre_in_tool_m is None else np.asarray(centre_in_tool_m, float)
+        if centre.shape != (3,) or not np.all(np.isfinite(centre)) or np.max(np.abs(centre)) > 0.5:
+            raise ValueError(
+                f"centre_in_tool_m must be 3 finite numbers within 0.5 m of the TCP, got "
+                f"{centre_in_tool_m!r}"
+            )
         self.tracker = tracker
         self.coupling = coupling
+        self.centre_in_tool_m = centre
         self._alpha = 1.0 - np.exp(-2.0 * np.pi * self.CUTOFF_HZ / CONTROL_HZ)
+        # the sensor's measuring origin seen from the centre, for the torque about the centre
+        self._sensor_from_centre = -_robot.TCP_IN_SENSOR_M - centre
         self._filtered = np.zeros(6)
 
     def reset(self, cell: Cell) -> np.ndarray:
@@ -263,17 +293,40 @@ class ForceControlled:
 
     def act(self, observation: Observation) -> Command:
         command = self.tracker.act(observation)
-        if not self.coupling.active(self.tracker.trajectory_time_s):
+        if self.coupling.active(self.tracker.trajectory_time_s):
+            wrench = np.asarray(observation.wrench, dtype=np.float64)
+            about_centre = np.concatenate(
+                [wrench[:3], wrench[3:] + _robot.cross(self._sensor_from_centre, wrench[:3])]
+            )
+            self._filtered += self._alpha * (about_centre - self._filtered)
+        elif np.any(self._filtered):
+            self._filtered *= 1.0 - self._alpha
+            if np.max(np.abs(self._filtered)) < 1e-9:
+                self._filtered[:] = 0.0
+        if not np.any(self._filtered):
             return command
-        self._filtered += self._alpha * (observation.wrench - self._filtered)
         shift, turn = self.coupling.offset(
             quaternion.from_matrix(observation.rotation), self._filtered[:3], self._filtered[3:]
         )
+        turn_matrix = quaternion.to_matrix(turn)
+        centre = command.rotation @ self.centre_in_tool_m
         return dataclasses.replace(
             command,
-            position_m=command.position_m + shift,
-            rotation=quaternion.to_matrix(turn) @ command.rotation,
+            position_m=command.position_m + (shift + (centre - turn_matrix @ centre)),
+            rotation=turn_matrix @ command.rotation,
         )
+
+
+def tcp_stiffness(q_rad, gains) -> tuple[np.ndarray, np.ndarray]:
+    """Principal stiffnesses of the arm at the TCP for joint gains ``gains`` at ``q_rad``:
+    ``(translational N/m, rotational N m/rad)``, each sorted, from the compliance
+    ``C = J Kp^-1 J^T`` (the static stiffness the joint PD gives the TCP)."""
+    _, _, jac = _robot.forward_kinematics(q_rad)
+    compliance = jac @ np.diag(1.0 / np.asarray(gains.kp_Nm_per_rad)) @ jac.T
+    return (
+        np.sort(1.0 / np.linalg.eigvalsh(compliance[:3, :3])),
+        np.sort(1.0 / np.linalg.eigvalsh(compliance[3:, 3:])),
+    )
 
 
 ControllerFactory = Callable[[ReferenceTrajectory], Controller]
@@ -314,19 +367,23 @@ def controller_factory(name: str) -> ControllerFactory:
 
 
 def force_controlled(
-    reference: ReferenceTrajectory, coupling: ForceCoupling | None = None
+    reference: ReferenceTrajectory,
+    coupling: ForceCoupling | None = None,
+    centre_in_tool_m=None,
 ) -> ForceControlled | TrajectoryTracker:
     """Track the path, with the force P-controller (eqs. 13-14) in the insertion window.
 
-    ``coupling`` (default gains when None) acts in ``reference.insertion_window_s``; a
-    reference without an insertion is tracked by position throughout.
+    ``coupling`` (default gains when None) acts in ``reference.insertion_window_s``, from
+    :data:`WINDOW_LEAD_S` before its start; ``centre_in_tool_m`` is the compliance centre
+    (the TCP when None). A reference without an insertion is tracked by position throughout.
     """
     if reference.insertion_window_s is None:
         return TrajectoryTracker(reference)
+    start, end = reference.insertion_window_s
     coupling = (ForceCoupling() if coupling is None else coupling).within(
-        *reference.insertion_window_s
+        start - WINDOW_LEAD_S, end
     )
-    return ForceControlled(TrajectoryTracker(reference), coupling)
+    return ForceControlled(TrajectoryTracker(reference), coupling, centre_in_tool_m)
 
 
 register_controller("track", TrajectoryTracker)

@@ -275,4 +275,12 @@ def run_episode(
         phase, intervals = (None, ()) if not labels else labels[0].labels(len(recorder))
         recording = recorder.demonstration(meta, phase=phase, insertion_intervals=intervals)
     (book,) = books
-    return classify(cell, book.collided, book.peak_force_N, book.path_m, cell.time_s, recording)
+    return classify(
+        cell,
+        book.collided,
+        book.peak_force_N,
+        book.path_m,
+        cell.time_s,
+        recording,
+        force_limit=book.force_limit,
+    )

@@ -16,7 +16,7 @@ import numpy as np
 from segdmp.data import Demonstration
 from segdmp.dmp import ForceCoupling
 from segdmp.segment import GripperEvent, gripper_events
-from segdmp.sim._cell import Cell
+from segdmp.sim._cell import TOOL_DOWN, Cell
 from segdmp.sim._config import EXECUTION_GAINS, CellConfig
 from segdmp.sim._controllers import (
     SETTLE_S,
@@ -32,8 +32,15 @@ from segdmp.sim._grasp import GraspModel
 from segdmp.sim._monitors import OutcomeMonitor
 from segdmp.sim._outcome import ExecutionOutcome
 from segdmp.sim._sensor import SensorModel
+from segdmp.sim._workpieces import workpiece
 
-__all__ = ["execute", "replay", "gripper_events_of", "insertion_window_of"]
+__all__ = [
+    "execute",
+    "replay",
+    "gripper_events_of",
+    "insertion_window_of",
+    "compliance_centre_in_tool",
+]
 
 _EXTRA_TIME_S = 60.0
 """A controller may take this much longer than its reference trajectory before it is stopped."""
@@ -71,8 +78,9 @@ def execute(
         primitive's generalization).
     force_control : bool or segdmp.dmp.ForceCoupling
         True (default): the tracker runs the paper's force P-controller (eqs. 13-14,
-        :class:`~segdmp.sim.ForceControlled`, default gains) during ``insertion_window_s``
-        and by position elsewhere (everywhere when there is no window). A
+        :class:`~segdmp.sim.ForceControlled`, default gains, compliance centre at the part's
+        leading point, :func:`compliance_centre_in_tool`) during ``insertion_window_s`` (from
+        0.25 s before it) and by position elsewhere (everywhere when there is no window). A
         :class:`~segdmp.dmp.ForceCoupling` is used as given (its own ``start_s``/``end_s``
         window). False or None: stiff position control throughout. Force control wraps the
         built-in tracker: with another ``controller``, True runs that controller as it is and
@@ -119,14 +127,15 @@ def execute(
     if not callable(factory):
         raise TypeError(f"controller must be a registered name or a factory, got {controller!r}")
     name = controller if isinstance(controller, str) else getattr(factory, "__name__", "custom")
+    centre = compliance_centre_in_tool(config.task)
     if isinstance(force_control, ForceCoupling):
         if factory is not TrajectoryTracker:
             raise ValueError("force_control wraps the 'track' controller only")
-        made = ForceControlled(TrajectoryTracker(reference), force_control)
+        made = ForceControlled(TrajectoryTracker(reference), force_control, centre)
         name = "force-control"
     elif force_control is None or isinstance(force_control, (bool, np.bool_)):
-        if force_control and factory is TrajectoryTracker:
-            made = force_controlled(reference)
+        if force_control and factory in (TrajectoryTracker, force_controlled):
+            made = force_controlled(reference, centre_in_tool_m=centre)
             name = "force-control" if isinstance(made, ForceControlled) else name
         else:
             made = factory(reference)
@@ -155,6 +164,21 @@ def execute(
         )
     finally:
         cell.close()
+
+
+def compliance_centre_in_tool(task: str) -> np.ndarray:
+    """Where the force controller takes the wrench and turns: the leading point of the task's
+    part as the gripper holds it (tool frame, m), or the TCP for a task without an insertion.
+
+    The part hangs below the TCP with its grasp point (``Workpiece.grasp_in_part_m``) between
+    the pads and the tool pointing down (tool z = -base z), so its leading point is
+    ``grasp_in_part_m[2]`` along tool z.
+    """
+    piece = workpiece(task)
+    if not piece.insertion:
+        return np.zeros(3)
+    grasp = np.asarray(piece.grasp_in_part_m, dtype=np.float64)
+    return TOOL_DOWN.T @ -grasp
 
 
 def gripper_events_of(demo: Demonstration) -> list[GripperEvent]:

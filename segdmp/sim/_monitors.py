@@ -29,9 +29,9 @@ class OutcomeMonitor:
     ----------
     protective_stop : bool
         Stop the episode after a tick with a collision or a part contact force above
-        :data:`segdmp.sim.PART_FORCE_LIMIT_N` (150 N, the UR5's default stop), as a real cell
-        would; the part's position then decides between rim and jam. A teaching human is
-        never stopped.
+        :data:`segdmp.sim.PART_FORCE_LIMIT_N` (60 N), as a real cell would; the outcome is then
+        ``collision`` or ``force_limit``. A teaching human is never stopped (and its runs are
+        never judged by the limit).
 
     Attributes
     ----------
@@ -43,6 +43,9 @@ class OutcomeMonitor:
     collided : bool
         The robot (not the part) has touched the fixture, holder or bench with more than
         :data:`segdmp.sim._outcome.ROBOT_CONTACT_LIMIT_N`.
+    force_limit : (time_s, force_N) or None
+        The first tick whose part contact force exceeded the limit (only with
+        ``protective_stop``).
     """
 
     def __init__(self, protective_stop: bool = True) -> None:
@@ -53,6 +56,7 @@ class OutcomeMonitor:
         self.peak_force_N = 0.0
         self.path_m: list[np.ndarray] = []
         self.collided = False
+        self.force_limit: tuple[float, float] | None = None
         self._entrance_seen = False
         self._stop = False
 
@@ -70,7 +74,9 @@ class OutcomeMonitor:
         if self._entrance_seen:
             self.path_m.append(rel)
         self.collided = self.collided or cell.robot_contact_force_N() > ROBOT_CONTACT_LIMIT_N
-        self._stop = self.protective_stop and (self.collided or contact > PART_FORCE_LIMIT_N)
+        if self.protective_stop and self.force_limit is None and contact > PART_FORCE_LIMIT_N:
+            self.force_limit = (float(observation.t_s), float(contact))
+        self._stop = self.protective_stop and (self.collided or self.force_limit is not None)
 
     @property
     def stop_requested(self) -> bool:

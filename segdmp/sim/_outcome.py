@@ -9,15 +9,16 @@ import numpy as np
 
 from segdmp.sim._workpieces import Workpiece
 
-FAILURES = ("stuck_on_rim", "jammed", "dropped", "collision", "timeout")
+FAILURES = ("stuck_on_rim", "jammed", "dropped", "collision", "force_limit", "timeout")
 ROBOT_CONTACT_LIMIT_N = 5.0
 """Contact force between the robot (not the part) and the fixture or bench that counts as a
 collision (a real cell would protective-stop)."""
-PART_FORCE_LIMIT_N = 150.0
-"""Part contact force at which the cell protective-stops: the UR5's default force limit (150 N).
-A stiff replay of a path on which the compliant hand pushed the part through a stall at the bore
-entry needs more force there than the hand did (``bench/replay_success.py`` prints the teaching
-and replay peaks; ``tests/test_sim.py`` checks one such replay against this limit)."""
+PART_FORCE_LIMIT_N = 60.0
+"""Part contact force (total normal force between part and fixture) above which an execution
+fails as ``force_limit`` and the cell protective-stops. A UR5's safety system stops the arm at a
+TCP force limit that the integrator sets (150 N by default, lower for collaborative work); a cell
+inserting these parts sets it where they come to no harm: 60 N, under twice the 35 N a USB 2.0
+plug may need to go in. ``bench/replay_success.py`` measures how far below it replays stay."""
 SEAT_TOLERANCE_M = 0.0005
 PLACE_TOLERANCE_M = 0.005
 
@@ -34,8 +35,9 @@ class ExecutionOutcome:
     failure : str or None
         One of ``stuck_on_rim`` (never entered the bore), ``jammed`` (entered, not seated),
         ``dropped`` (released away from the goal), ``collision`` (the robot, not the part,
-        touched the fixture or bench; a part force over ``PART_FORCE_LIMIT_N`` (150 N)
-        protective-stops the cell and the part's position then decides between rim and jam),
+        touched the fixture or bench), ``force_limit`` (the part was pressed harder than
+        :data:`PART_FORCE_LIMIT_N`, 60 N: the cell protective-stopped, whatever the part's
+        position; ``force_limit_time_s`` and ``force_limit_N`` say when and how hard),
         ``timeout`` (the motion ended without reaching any of these, e.g. still holding the
         part away from the goal).
     peak_force_N : float
@@ -46,6 +48,9 @@ class ExecutionOutcome:
     final_depth_m, lateral_error_m, yaw_error_rad : float
         The part in the fixture frame at the end (depth below the entrance; for pick-place
         tasks depth is the height above the goal surface, negated).
+    force_limit_time_s, force_limit_N : float or None
+        For a ``force_limit`` failure: the episode time (s) of the first tick above the limit
+        and the contact force then (N); None otherwise.
     recording : Demonstration or None
         The cell's 125 Hz log of the execution (same schema as a taught demonstration).
     """
@@ -59,6 +64,8 @@ class ExecutionOutcome:
     yaw_error_rad: float
     duration_s: float
     recording: object = None
+    force_limit_time_s: float | None = None
+    force_limit_N: float | None = None
 
     def to_dict(self) -> dict:
         """JSON-friendly summary (no arrays)."""
@@ -70,6 +77,12 @@ class ExecutionOutcome:
             "lateral_error_mm": round(1000 * float(self.lateral_error_m), 3),
             "yaw_error_deg": round(math.degrees(float(self.yaw_error_rad)), 3),
             "duration_s": round(float(self.duration_s), 3),
+            "force_limit_time_s": None
+            if self.force_limit_time_s is None
+            else round(float(self.force_limit_time_s), 3),
+            "force_limit_N": None
+            if self.force_limit_N is None
+            else round(float(self.force_limit_N), 3),
         }
 
 
@@ -89,9 +102,19 @@ def tilt_of(rotation_in_fixture: np.ndarray) -> float:
 
 
 def classify(
-    cell, collided: bool, peak_force: float, path: list, duration_s: float, recording=None
+    cell,
+    collided: bool,
+    peak_force: float,
+    path: list,
+    duration_s: float,
+    recording=None,
+    force_limit: tuple[float, float] | None = None,
 ) -> ExecutionOutcome:
-    """Judge the final state of ``cell`` (see :class:`ExecutionOutcome`)."""
+    """Judge the final state of ``cell`` (see :class:`ExecutionOutcome`).
+
+    ``force_limit`` is ``(time_s, force_N)`` of the first tick above
+    :data:`PART_FORCE_LIMIT_N`, or None: a run that crossed it fails as ``force_limit`` unless
+    the robot collided first."""
     piece = cell.piece
     rel_pos, rel_rot = cell.part_in_fixture()
     lateral = float(math.hypot(rel_pos[0], rel_pos[1]))
@@ -106,6 +129,8 @@ def classify(
         )
         if collided:
             failure = "collision"
+        elif force_limit is not None:
+            failure = "force_limit"
         elif seated:
             failure = None
         elif lateral > 0.01 or depth < -0.005 or depth > piece.seat_depth_m + 0.002:
@@ -119,6 +144,8 @@ def classify(
         resting = abs(rel_pos[2]) < 0.002 and tilt_of(rel_rot) < math.radians(5.0)
         if collided:
             failure = "collision"
+        elif force_limit is not None:
+            failure = "force_limit"
         elif cell.holding:
             failure = "timeout"
         elif resting and lateral <= PLACE_TOLERANCE_M:
@@ -135,4 +162,6 @@ def classify(
         yaw_error_rad=yaw,
         duration_s=float(duration_s),
         recording=recording,
+        force_limit_time_s=None if failure != "force_limit" else float(force_limit[0]),
+        force_limit_N=None if failure != "force_limit" else float(force_limit[1]),
     )

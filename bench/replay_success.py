@@ -1,77 +1,117 @@
-"""How often does replaying a demonstration's own recorded path succeed, per workpiece?
+"""How often does replaying a demonstration's own recorded path succeed, stiff and force-controlled?
 
 Run: ``OMP_NUM_THREADS=1 .venv/bin/python bench/replay_success.py [--seeds N] [--jobs J]``
+(``--demos DIR`` keeps the taught demonstrations there, so a second run only replays)
 
 For every insertion workpiece and demonstrator seeds ``0 .. N-1`` (default styles), a simulated
-human teaches the task (``segdmp.sim.teach``) and the recorded TCP path and gripper events are
-replayed exactly, stiff and without force control (``segdmp.sim.replay``). Prints per workpiece
-how many teachings seated the part, how many exact replays succeeded, and why the others failed,
-with the largest contact force seen while teaching. The tests replay seeds 0-2 of each workpiece;
-this measures the rate behind them.
+human teaches the task (``segdmp.sim.teach``; with ``--demos DIR`` the demonstrations are kept
+there and taught only when missing) and the recorded TCP path and gripper events are replayed
+at the original goal twice: stiff (``force_control=False``) and with the default force
+P-controller of eqs. 13-14 in the insertion (``force_control=True``). A run succeeds when the part
+is seated and its contact force never exceeded ``segdmp.sim.PART_FORCE_LIMIT_N`` (above it the
+cell stops and the run fails as ``force_limit``). One table: per workpiece and method, successes,
+the largest and the median peak contact force, and the failures; the teaching peaks beside them.
 """
 
 from __future__ import annotations
 
 import argparse
-import collections
 import os
+import statistics
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 TASKS = ("usb", "usb-b", "pipe", "ring", "square-peg")
+METHODS = (("stiff", False), ("force control", True))
 
 
-def _one(item: tuple[str, int]) -> tuple[str, int, bool, str | None, float, int]:
+def _demo(task: str, seed: int, folder: str | None):
+    from segdmp import sim
+    from segdmp.data import Demonstration
+
+    if folder is None:
+        return sim.teach(task, seed=seed)
+    path = Path(folder) / f"{task}-{seed}.npz"
+    if path.is_file():
+        demo = Demonstration.load(path)
+        if demo.metadata.get("task") == task and demo.metadata.get("seed") == seed:
+            return demo
+    demo = sim.teach(task, seed=seed)
+    demo.save(path)
+    return demo
+
+
+def _one(item: tuple[str, int, str | None]) -> list[tuple]:
     from segdmp import sim
 
-    task, seed = item
-    demo = sim.teach(task, seed=seed)
-    outcome = sim.replay(demo)
+    task, seed, folder = item
+    demo = _demo(task, seed, folder)
     taught = demo.metadata["outcome"]
-    return (
-        task,
-        seed,
-        bool(taught["success"]),
-        outcome.failure,
-        float(taught["peak_force_N"]),
-        int(demo.metadata["wiggles"]),
-    )
+    rows = []
+    for method, force_control in METHODS:
+        outcome = sim.replay(demo, force_control=force_control)
+        rows.append(
+            (
+                task,
+                seed,
+                method,
+                bool(outcome.success),
+                outcome.failure,
+                float(outcome.peak_force_N),
+                bool(taught["success"]),
+                float(taught["peak_force_N"]),
+            )
+        )
+    return rows
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("--seeds", type=int, default=20)
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--demos", default=None, help="folder to keep the demonstrations in")
     args = parser.parse_args()
-    work = [(task, seed) for task in TASKS for seed in range(args.seeds)]
+    if args.demos is not None:
+        Path(args.demos).mkdir(parents=True, exist_ok=True)
+    work = [(task, seed, args.demos) for task in TASKS for seed in range(args.seeds)]
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        results = list(pool.map(_one, work))
-    print(f"exact replays of each demonstration's own path, seeds 0-{args.seeds - 1}")
+        results = [row for rows in pool.map(_one, work) for row in rows]
+    import segdmp.sim as sim
+
     print(
-        f"{'workpiece':<11}{'taught':>8}{'replayed':>10}{'teach peak N':>14}"
-        "  failures (seed: reason, teaching peak)"
+        f"replays of each demonstration's own path at its goal, seeds 0-{args.seeds - 1}; "
+        f"force limit {sim.PART_FORCE_LIMIT_N:g} N"
+    )
+    print(
+        f"{'workpiece':<11}{'method':<15}{'success':>9}{'peak N':>8}{'median N':>10}"
+        f"{'teach peak N':>14}  failures (seed: reason, replay peak N)"
     )
     for task in TASKS:
-        rows = [r for r in results if r[0] == task]
-        taught = sum(r[2] for r in rows)
-        replayed = sum(r[3] is None for r in rows)
-        peaks = sorted(r[4] for r in rows)
-        peak_range = f"{peaks[0]:.0f}-{peaks[-1]:.0f}"
-        failures = (
-            ", ".join(f"{r[1]}: {r[3]}, {r[4]:.0f} N" for r in rows if r[3] is not None) or "-"
-        )
+        taught = sorted(r[7] for r in results if r[0] == task and r[2] == METHODS[0][0])
+        for method, _ in METHODS:
+            rows = [r for r in results if r[0] == task and r[2] == method]
+            ok = sum(r[3] for r in rows)
+            peaks = [r[5] for r in rows]
+            failures = ", ".join(f"{r[1]}: {r[4]}, {r[5]:.0f}" for r in rows if not r[3]) or "-"
+            print(
+                f"{task:<11}{method:<15}{ok:>5}/{len(rows):<3}{max(peaks):>8.1f}"
+                f"{statistics.median(peaks):>10.1f}{taught[-1]:>9.1f} max  {failures}"
+            )
+    for method, _ in METHODS:
+        rows = [r for r in results if r[2] == method]
+        ok = sum(r[3] for r in rows)
+        peaks = [r[5] for r in rows]
         print(
-            f"{task:<11}{taught:>5}/{len(rows):<2}{replayed:>7}/{len(rows):<2}"
-            f"{peak_range:>14}  {failures}"
+            f"{'all':<11}{method:<15}{ok:>5}/{len(rows):<3}{max(peaks):>8.1f}"
+            f"{statistics.median(peaks):>10.1f}  ({100 * ok / len(rows):.1f} % success)"
         )
-    counts = collections.Counter((r[5] > 0, r[3] is None) for r in results)
-    for wiggled, label in (
-        (True, "with a wiggle (the part stuck, the human freed it)"),
-        (False, "without a wiggle"),
-    ):
-        ok, total = counts[(wiggled, True)], counts[(wiggled, True)] + counts[(wiggled, False)]
-        print(f"demonstrations {label}: {ok}/{total} replays succeed")
+    untaught = [r for r in results if not r[6] and r[2] == METHODS[0][0]]
+    if untaught:
+        print(
+            "teachings that did not seat the part:", ", ".join(f"{r[0]} {r[1]}" for r in untaught)
+        )
     return 0
 
 

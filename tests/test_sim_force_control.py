@@ -1,0 +1,175 @@
+"""Force control in execution: the force limit, the stability bound, the compliance centre."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from segdmp import quaternion, sim
+from segdmp.dmp import ForceCoupling
+from segdmp.sim import _robot
+from segdmp.sim._cell import _Q_GUESS, TOOL_DOWN
+from segdmp.sim._episode import Observation
+from segdmp.sim._monitors import OutcomeMonitor
+from segdmp.sim._outcome import classify
+from segdmp.sim._robot import CONTROL_HZ
+
+INSERTIONS = ("usb", "usb-b", "pipe", "ring", "square-peg")
+
+
+# -- the force limit --------------------------------------------------------------------------
+class _FakePiece:
+    insertion = True
+    seat_depth_m = 0.012
+    clearance_m = 0.00015
+    chamfer_m = 0.0003
+    insertion_symmetry_rad = np.pi
+
+
+class _FakeCell:
+    """What the monitor and the classifier read of a cell: a part pressed on the rim."""
+
+    piece = _FakePiece()
+    part, fixture = 1, 2
+    holding = True
+
+    def __init__(self) -> None:
+        self.force_N = 0.0
+
+    def contact_force_N(self, a, b) -> float:
+        return self.force_N
+
+    def robot_contact_force_N(self) -> float:
+        return 0.0
+
+    def part_in_fixture(self):
+        return np.array([0.0, 0.0, -0.0002]), np.eye(3)
+
+
+def _observation(tick: int) -> Observation:
+    zeros = np.zeros(6)
+    return Observation(
+        tick / CONTROL_HZ, tick, zeros, zeros, np.zeros(3), np.eye(3), np.eye(6), zeros, zeros, True
+    )
+
+
+def test_the_monitor_books_the_first_tick_above_the_force_limit():
+    cell, monitor = _FakeCell(), OutcomeMonitor(protective_stop=True)
+    forces = [10.0, 40.0, sim.PART_FORCE_LIMIT_N, sim.PART_FORCE_LIMIT_N + 5.0, 200.0]
+    for tick, force in enumerate(forces):
+        cell.force_N = force
+        monitor.observe(cell, _observation(tick), None, tick)
+        # at the limit is allowed; above it stops the cell
+        assert monitor.stop_requested == (force > sim.PART_FORCE_LIMIT_N)
+    assert monitor.force_limit == pytest.approx((3 / CONTROL_HZ, sim.PART_FORCE_LIMIT_N + 5.0))
+    assert monitor.peak_force_N == 200.0
+
+
+def test_a_teaching_monitor_never_books_the_force_limit():
+    cell, monitor = _FakeCell(), OutcomeMonitor(protective_stop=False)
+    cell.force_N = 500.0
+    monitor.observe(cell, _observation(0), None, 0)
+    assert monitor.force_limit is None and not monitor.stop_requested
+
+
+def test_a_run_above_the_limit_fails_as_force_limit_with_its_time_and_force():
+    cell = _FakeCell()
+    outcome = classify(cell, False, 80.0, [], 3.0, force_limit=(1.25, 61.5))
+    assert not outcome.success and outcome.failure == "force_limit"
+    summary = outcome.to_dict()
+    assert summary["force_limit_time_s"] == 1.25 and summary["force_limit_N"] == 61.5
+    # the same state without the limit crossed is judged by the part's position
+    below = classify(cell, False, 50.0, [], 3.0)
+    assert below.failure == "stuck_on_rim" and below.force_limit_time_s is None
+    assert "force_limit" in sim.FAILURES
+
+
+# -- the stability bound ----------------------------------------------------------------------
+def _goal_joints(task: str) -> np.ndarray:
+    piece = sim.workpiece(task)
+    tcp = np.array([*piece.fixture_xy_m, piece.fixture_top_m])
+    tcp[2] += piece.grasp_in_part_m[2] - piece.seat_depth_m
+    return _robot.solve_ik(tcp, TOOL_DOWN, _Q_GUESS, iterations=100)
+
+
+@pytest.mark.parametrize("task", INSERTIONS)
+def test_the_arm_stiffness_at_each_goal_is_what_the_docstrings_state(task):
+    translation, rotation = sim.tcp_stiffness(_goal_joints(task), sim.EXECUTION_GAINS)
+    assert 45e3 <= translation[-1] <= 63e3, translation
+    assert 850.0 <= rotation[0] and rotation[-1] <= 2000.0 + 1e-6, rotation
+
+
+@pytest.mark.parametrize("task", INSERTIONS)
+def test_the_default_gains_stay_under_the_loop_bound(task):
+    alpha = 1.0 - np.exp(-2.0 * np.pi * sim.ForceControlled.CUTOFF_HZ / CONTROL_HZ)
+    translation, rotation = sim.tcp_stiffness(_goal_joints(task), sim.EXECUTION_GAINS)
+    gains = ForceCoupling()
+    assert gains.gain_m_per_N * translation[-1] * alpha <= 0.5
+    assert gains.gain_rad_per_Nm * rotation[-1] * alpha <= 0.5
+    # the gain of the first default (20 Hz filter, 5e-5 m/N) was over 1: it rang
+    assert 5e-5 * translation[-1] * (1.0 - np.exp(-2.0 * np.pi * 20.0 / CONTROL_HZ)) > 1.0
+
+
+# -- the compliance centre --------------------------------------------------------------------
+def _controller(centre) -> sim.ForceControlled:
+    t = np.arange(200) / CONTROL_HZ
+    pos = np.tile([0.45, 0.0, 0.1], (200, 1))
+    quat = np.tile(quaternion.from_matrix(TOOL_DOWN), (200, 1))
+    reference = sim.ReferenceTrajectory.of((t, pos, quat))
+    return sim.ForceControlled(sim.TrajectoryTracker(reference), ForceCoupling(), centre)
+
+
+def _act(controller, wrench, ticks=100):
+    for tick in range(ticks):
+        zeros = np.zeros(6)
+        obs = Observation(
+            tick / CONTROL_HZ,
+            tick,
+            zeros,
+            zeros,
+            np.array([0.45, 0.0, 0.1]),
+            TOOL_DOWN,
+            np.eye(6),
+            zeros,
+            np.asarray(wrench, dtype=float),
+            True,
+        )
+        command = controller.act(obs)
+    return command
+
+
+def test_a_torque_about_the_centre_turns_the_part_about_its_tip():
+    centre = np.array([0.0, 0.0, 0.036])
+    command = _act(_controller(centre), [0, 0, 0, 0.5, 0, 0])
+    # the wrench is read about the sensor; a pure torque is the same about any point
+    tip_reference = np.array([0.45, 0.0, 0.1]) + TOOL_DOWN @ centre
+    tip_command = command.position_m + command.rotation @ centre
+    assert np.allclose(tip_command, tip_reference, atol=1e-12)
+    angle = np.linalg.norm(quaternion.log(quaternion.from_matrix(command.rotation @ TOOL_DOWN.T)))
+    # 100 ticks of a 2 Hz filter: 1 - exp(-2 pi 2 * 0.8) = 99.996 % of K_M * 0.5 N m
+    assert angle == pytest.approx(ForceCoupling().gain_rad_per_Nm * 0.5, rel=1e-3)
+
+
+def test_a_force_at_the_tip_moves_the_part_without_turning_it():
+    centre = np.array([0.0, 0.0, 0.036])
+    force = np.array([2.0, 0.0, 0.0])
+    # the sensor reads the force's moment about its own origin, above the tip
+    lever = centre + _robot.TCP_IN_SENSOR_M
+    command = _act(_controller(centre), [*force, *np.cross(lever, force)])
+    assert np.allclose(command.rotation, TOOL_DOWN, atol=1e-12)
+    shift = command.position_m - [0.45, 0.0, 0.1]
+    assert shift == pytest.approx(ForceCoupling().gain_m_per_N * TOOL_DOWN @ force, rel=1e-3)
+
+
+def test_no_wrench_leaves_the_tracked_pose_bit_for_bit():
+    command = _act(_controller(np.array([0.0, 0.0, 0.036])), np.zeros(6), ticks=5)
+    assert np.array_equal(command.position_m, [0.45, 0.0, 0.1])
+    assert np.array_equal(command.rotation, TOOL_DOWN)
+
+
+def test_compliance_centre_is_the_part_tip_for_insertions_and_the_tcp_otherwise():
+    for task in sim.TASKS:
+        centre = sim.compliance_centre_in_tool(task)
+        piece = sim.workpiece(task)
+        expected = [0.0, 0.0, piece.grasp_in_part_m[2]] if piece.insertion else [0.0] * 3
+        assert np.allclose(centre, expected)

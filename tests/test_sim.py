@@ -230,7 +230,7 @@ def test_replay_shifted_one_mm_sideways_fails_on_the_rim(usb_demo):
     offset = np.array(usb_demo.metadata["goal_offset_m"]) + [0.0, 0.001, 0.0]
     outcome = sim.replay(usb_demo, goal_offset_m=offset, force_control=False)
     assert not outcome.success
-    assert outcome.failure in ("stuck_on_rim", "jammed"), outcome.to_dict()
+    assert outcome.failure in ("stuck_on_rim", "jammed", "force_limit"), outcome.to_dict()
 
 
 def test_execute_rejects_bad_trajectories():
@@ -306,14 +306,18 @@ def test_every_task_replays_its_own_demonstration(task, seed):
 
 
 @pytest.mark.slow
-def test_replay_pushes_through_a_stall_the_human_pushed_through():
-    # pipe seed 4: the part wedged at 1 mm depth and the human pushed it in at 33 N of contact;
-    # the stiff replay needs ~50 N there, and a protective stop at 50 N ended it on the rim
+def test_a_replay_that_presses_past_the_force_limit_fails_as_force_limit():
+    # pipe seed 4: the part wedged at 1 mm depth and the human pushed it in at 31 N of contact;
+    # the stiff replay needs ~80 N there, and the cell stops it at the force limit
     demo = sim.teach("pipe", seed=4)
     assert demo.metadata["outcome"]["peak_force_N"] > 30.0
     outcome = sim.replay(demo, force_control=False)
-    assert outcome.success, outcome.to_dict()
-    assert 50.0 < outcome.peak_force_N < sim.PART_FORCE_LIMIT_N
+    assert outcome.failure == "force_limit", outcome.to_dict()
+    assert outcome.force_limit_N > sim.PART_FORCE_LIMIT_N
+    start, end = sim.insertion_window_of(demo)
+    assert start - 0.5 <= outcome.force_limit_time_s <= end
+    # the cell stopped there: nothing was recorded after the tick above the limit
+    assert outcome.recording.t_s[-1] <= outcome.force_limit_time_s + 1e-9
 
 
 @pytest.mark.slow
@@ -334,4 +338,4 @@ def test_pipe_shifted_one_mm_fails():
     demo = sim.teach("pipe", seed=0)
     offset = np.array(demo.metadata["goal_offset_m"]) + [0.0, 0.001, 0.0]
     outcome = sim.replay(demo, goal_offset_m=offset, force_control=False)
-    assert outcome.failure in ("stuck_on_rim", "jammed"), outcome.to_dict()
+    assert outcome.failure in ("stuck_on_rim", "jammed", "force_limit"), outcome.to_dict()

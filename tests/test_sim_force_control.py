@@ -81,6 +81,7 @@ def test_a_run_above_the_limit_fails_as_force_limit_with_its_time_and_force():
     # the same state without the limit crossed is judged by the part's position
     below = classify(cell, False, 50.0, [], 3.0)
     assert below.failure == "stuck_on_rim" and below.force_limit_time_s is None
+    assert "force_limit_N" not in below.to_dict()  # what teaching records is unchanged
     assert "force_limit" in sim.FAILURES
 
 

@@ -68,8 +68,9 @@ class ExecutionOutcome:
     force_limit_N: float | None = None
 
     def to_dict(self) -> dict:
-        """JSON-friendly summary (no arrays)."""
-        return {
+        """JSON-friendly summary (no arrays); ``force_limit_time_s`` and ``force_limit_N`` only
+        for a ``force_limit`` failure (a teaching's recorded outcome never has them)."""
+        summary = {
             "success": bool(self.success),
             "failure": self.failure,
             "peak_force_N": round(float(self.peak_force_N), 3),
@@ -77,13 +78,11 @@ class ExecutionOutcome:
             "lateral_error_mm": round(1000 * float(self.lateral_error_m), 3),
             "yaw_error_deg": round(math.degrees(float(self.yaw_error_rad)), 3),
             "duration_s": round(float(self.duration_s), 3),
-            "force_limit_time_s": None
-            if self.force_limit_time_s is None
-            else round(float(self.force_limit_time_s), 3),
-            "force_limit_N": None
-            if self.force_limit_N is None
-            else round(float(self.force_limit_N), 3),
         }
+        if self.force_limit_time_s is not None:
+            summary["force_limit_time_s"] = round(float(self.force_limit_time_s), 3)
+            summary["force_limit_N"] = round(float(self.force_limit_N), 3)
+        return summary
 
 
 def fold_angle(angle_rad: float, period_rad: float) -> float:

@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
+import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -76,8 +77,17 @@ def main() -> int:
     if args.demos is not None:
         Path(args.demos).mkdir(parents=True, exist_ok=True)
     work = [(task, seed, args.demos) for task in TASKS for seed in range(args.seeds)]
+    results = []
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        results = [row for rows in pool.map(_one, work) for row in rows]
+        for rows in pool.map(_one, work):
+            results += rows
+            # progress on stderr, one line per demonstration, for long runs
+            print(
+                *(f"{r[0]} {r[1]} {r[2]}: {r[4] or 'success'} {r[5]:.1f} N" for r in rows),
+                sep="; ",
+                file=sys.stderr,
+                flush=True,
+            )
     import segdmp.sim as sim
 
     print(

@@ -203,6 +203,18 @@ def test_force_control_replay_succeeds(usb_demo):
     assert outcome.success, outcome.to_dict()
 
 
+def test_default_force_control_removes_force_at_the_original_goal(usb_demo, usb_replay):
+    # usb seed 0: the stiff replay peaks at 37.5 N, the default execution at 27.6 N
+    # (bench/replay_success.py prints the rate over many seeds)
+    controlled = sim.replay(usb_demo)
+    assert controlled.success and usb_replay.success, controlled.to_dict()
+    assert controlled.recording.metadata["controller"] == "force-control"
+    assert controlled.peak_force_N < 0.85 * usb_replay.peak_force_N, (
+        controlled.peak_force_N,
+        usb_replay.peak_force_N,
+    )
+
+
 def test_force_control_outside_its_window_is_position_control(usb_demo, usb_replay):
     # a window after the trajectory ends: the controller never acts
     late = ForceCoupling(start_s=float(usb_demo.t_s[-1]) + 10.0)

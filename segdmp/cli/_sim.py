@@ -228,5 +228,10 @@ def run_replay(args: argparse.Namespace) -> int:
         print(json.dumps(summary, sort_keys=True))
     else:
         state = "success" if outcome.success else f"failure: {outcome.failure}"
+        if outcome.force_limit_time_s is not None:
+            state += (
+                f" ({outcome.force_limit_N:.1f} N at t = {outcome.force_limit_time_s:.2f} s, "
+                f"limit {sim.PART_FORCE_LIMIT_N:g} N)"
+            )
         print(f"{args.demo}: {state}; peak contact force {outcome.peak_force_N:.1f} N")
     return 0 if outcome.success else 1

@@ -107,7 +107,7 @@ def test_the_default_gains_stay_under_the_loop_bound(task):
     gains = ForceCoupling()
     assert gains.gain_m_per_N * translation[-1] * alpha <= 0.5
     assert gains.gain_rad_per_Nm * rotation[-1] * alpha <= 0.5
-    # the gain of the first default (20 Hz filter, 5e-5 m/N) was over 1: it rang
+    # the first default (20 Hz filter, 5e-5 m/N) put it over 1, and it rang (pipe seed 1)
     assert 5e-5 * translation[-1] * (1.0 - np.exp(-2.0 * np.pi * 20.0 / CONTROL_HZ)) > 1.0
 
 

@@ -170,8 +170,9 @@ class ForceCoupling:
         In contact the setpoint loop closes through the arm's stiffness ``k``; its gain per
         control period is ``K_F k alpha`` for a low-pass filter whose per-sample factor is
         ``alpha``. The simulated UR5 is 45-63 kN/m along its stiffest axis
-        (:func:`segdmp.sim.tcp_stiffness`), so the default needs the cell's 2 Hz filter
-        (alpha = 0.096); unfiltered, K_F must stay below ~1e-5.
+        (:func:`segdmp.sim.tcp_stiffness`): the default keeps the loop's gain at 0.5 behind the
+        cell's 2 Hz filter (alpha = 0.096), where 5e-5 behind a 20 Hz filter (gain 2.3) rang
+        and jammed (see :class:`segdmp.sim.ForceControlled`).
     gain_rad_per_Nm : float
         ``K_M``, radians per newton metre; default 1e-3 rad/(N m), per-period gain
         ``K_M k_rot alpha`` with the wrist's 0.9-2 kN m/rad. (The paper tuned its gains

@@ -251,13 +251,16 @@ class ForceControlled:
     correction fades with the filter instead of jumping back.
 
     Stability. In contact the target shift closes a loop through the arm's stiffness ``k``;
-    with the filter's per-tick factor ``alpha = 1 - exp(-2 pi f_c T)`` the loop's gain per
-    control period is ``g = K_F k alpha`` (``K_M k_rot alpha`` for the turn), and the loop
-    rings once ``g`` nears 1. The arm is stiffest along its extended axis
-    (:func:`tcp_stiffness` of :data:`segdmp.sim.EXECUTION_GAINS`: 45-63 kN/m and
-    0.9-2 kN m/rad over the goals of the tasks), so at a 20 Hz filter (alpha = 0.63) even
-    K_F = 5e-5 m/N rings and jams; at 2 Hz (alpha = 0.096) the default gains give
-    g <= 0.5 (``bench/force_control.py`` sweeps the gains in the cell).
+    against a rigid contact, with the filter's per-tick factor ``alpha = 1 - exp(-2 pi f_c T)``,
+    its gain per control period is ``g = K_F k alpha`` (``K_M k_rot alpha`` for the turn). The
+    arm is stiffest along its extended axis (:func:`tcp_stiffness` of
+    :data:`segdmp.sim.EXECUTION_GAINS`: 45-63 kN/m and 0.9-2 kN m/rad at the tasks' goals).
+    The first default, K_F = 5e-5 m/N behind a 20 Hz filter (alpha = 0.63, g = 2.3), rang at
+    62.5 Hz (a period of two ticks) in the replay of pipe seed 1 and pressed the part onto the
+    rim; behind the 2 Hz filter (alpha = 0.096) the default gains keep g <= 0.5 along every
+    axis. The rigid-contact figure is conservative: K_F = 6.4e-4 (g = 3.9) still inserted the
+    USB plug of seed 0, with twice the tick-to-tick force change (``bench/force_control.py``
+    sweeps the gains in the cell).
     """
 
     CUTOFF_HZ = 2.0

@@ -58,15 +58,59 @@ def test_a_moved_insertion_is_translated_exactly(segmented, offset):
     np.testing.assert_array_equal(moved.positions[before], base.positions[before])
 
 
-def test_a_moved_regular_goal_distorts_the_insertion(regular, segmented):
-    offset = np.array([0.01, 0.0, 0.0])
+def test_regular_primitive_ends_its_first_segment_at_the_insertion_end(demo, regular, segmented):
+    segmentation = segment_task(demo)
+    _, end = segmentation.phases["insertion"]
+    # The paper's regular DMP: one primitive up to the insertion end (the release), its goal
+    # the demonstrated pose there, then the retraction; the kernel total is the segmented one's.
+    assert regular.dmp.n_segments == 2
+    np.testing.assert_allclose(regular.dmp.goals[0], demo.pose[end], atol=1e-9)
+    np.testing.assert_allclose(regular.dmp.goals[0], segmented.dmp.goals[3], atol=1e-9)
+    np.testing.assert_allclose(regular.dmp.goals[1], demo.pose[-1], atol=1e-9)
+    per_segment = regular.dmp.settings.kernels.n_kernels
+    assert 2 * per_segment == 5 * segmented.dmp.settings.kernels.n_kernels
+    # The joined primitive reproduces the demonstration (the refit of eqs. 10-12).
+    rollout = regular.rollout()
+    n = min(len(rollout.t), demo.n_samples)
+    assert np.linalg.norm(rollout.positions[:n] - demo.position_m[:n], axis=1).max() < 2e-3
+
+
+@settings(deadline=None, max_examples=10)
+@given(offset=st.tuples(*[st.floats(-0.03, 0.03, allow_nan=False)] * 2).map(lambda v: (*v, 0.0)))
+def test_a_moved_regular_goal_is_the_moved_insertion_end(regular, offset):
     base = regular.rollout()
-    moved = regular.generalized(offset).rollout()
+    moved_primitive = regular.generalized(offset)
+    moved = moved_primitive.rollout()
+    goal = regular.dmp.goals[0]
+    np.testing.assert_allclose(moved_primitive.dmp.goals[0, :3], goal[:3] + offset, atol=1e-12)
+    np.testing.assert_allclose(moved_primitive.dmp.goals[0, 3:], goal[3:], atol=1e-12)
+    # The retraction keeps its own goal and starts at the moved insertion end.
+    np.testing.assert_allclose(moved_primitive.dmp.goals[1], regular.dmp.goals[1], atol=1e-12)
+    np.testing.assert_allclose(
+        moved_primitive.dmp.system.starts[1], moved_primitive.dmp.system.goals[0]
+    )
+    start_s, end_s = regular.phase_windows_s()["insertion"]
+    at_end = int(np.argmin(np.abs(moved.t - end_s)))
+    shift = moved.positions[at_end] - base.positions[at_end]
+    np.testing.assert_allclose(shift, offset, atol=1.5e-3)
+    # The ramped goal spreads the move over the whole first segment: the grasp moves too, and
+    # the insertion is not carried over rigidly (the paper's failure mechanism).
     inside = _window(regular, base, "insertion")
-    shift = moved.positions[inside, 0] - base.positions[inside, 0]
-    # The ramped goal moves the insertion only partly: the paper's failure mechanism.
-    assert shift.min() < 0.9 * offset[0]
-    np.testing.assert_allclose(moved.positions[-1], base.positions[-1] + offset, atol=1e-3)
+    shifts = moved.positions[inside] - base.positions[inside]
+    if np.linalg.norm(offset) > 0.005:
+        assert np.linalg.norm(shifts - offset, axis=1).max() > 0.01 * np.linalg.norm(offset)
+
+
+def test_a_turned_regular_goal_turns_the_insertion_end_orientation(regular):
+    from segdmp import quaternion as quat
+
+    yaw = np.radians(10.0)
+    moved = regular.generalized((0.0, 0.0, 0.0), yaw)
+    turned = quat.multiply(
+        quat.from_axis_angle(np.array([0.0, 0.0, 1.0]), yaw), regular.dmp.goals[0, 3:]
+    )
+    assert quat.angle_between(moved.dmp.goals[0, 3:], turned) < 1e-9
+    np.testing.assert_allclose(moved.dmp.goals[0, :3], regular.dmp.goals[0, :3], atol=1e-12)
 
 
 def test_rotating_the_insertion_about_the_hole_keeps_its_shape(segmented):
@@ -102,10 +146,26 @@ def test_event_times_follow_the_speed_factors(segmented):
         segmented.taus({"pickup": 0.0})
 
 
-def test_regular_primitive_has_one_timing(regular):
-    with pytest.raises(ValueError, match="one speed for all"):
+def test_regular_primitive_has_one_timing_up_to_the_insertion_end(regular):
+    with pytest.raises(ValueError, match="one timing up to the insertion end"):
         regular.rollout({"insertion": 0.5})
     assert len(regular.rollout({name: 2.0 for name in PHASE_NAMES}).t) < len(regular.rollout().t)
+    # The retraction is its own segment: its speed alone changes only its window.
+    speed = {"retraction": 2.0}
+    np.testing.assert_allclose(regular.segment_taus(speed), [1.0, 0.5])
+    windows, plain = regular.phase_windows_s(speed), regular.phase_windows_s()
+    assert windows["insertion"] == plain["insertion"]
+    rollout = regular.rollout(speed)
+    assert rollout.t[-1] == pytest.approx(windows["retraction"][1], abs=0.008)
+    np.testing.assert_allclose(rollout.positions[-1], regular.dmp.goals[1, :3], atol=2e-3)
+    # The events keep their place in their phase, on that phase's clock.
+    taus = dict(zip(PHASE_NAMES, regular.taus(speed), strict=True))
+    for (demo_s, kind), (run_s, run_kind) in zip(
+        regular.gripper_events, regular.event_times(speed), strict=True
+    ):
+        name = next(n for n, (a, b) in plain.items() if a <= demo_s < b)
+        assert run_kind == kind
+        assert run_s == pytest.approx(windows[name][0] + taus[name] * (demo_s - plain[name][0]))
 
 
 def test_insertion_path_error():

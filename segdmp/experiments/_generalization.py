@@ -202,10 +202,7 @@ def _teach_and_replay(
     if demo is None:
         demo = sim.teach(task, seed=seed)
     segmentation = segment_task(demo)
-    primitives = {
-        m: learners[m](demo, segmentation, n_kernels * (5 if m == "regular" else 1))
-        for m in methods
-    }
+    primitives = {m: learners[m](demo, segmentation, n_kernels) for m in methods}
     runs = [(m, 0.0, None) for m in methods]
     runs += [(m, o, a) for a in axes for o in offsets_mm if o != 0.0 for m in methods]
     arguments = [

@@ -2,9 +2,13 @@
 
 The segmented primitive (paper Sec. IV-B.3) is one :class:`~segdmp.dmp.CartesianDMP` per phase
 (initial approach, pickup, insertion approach, insertion, retraction), joined into one
-full-task primitive (eqs. 10-12). The regular primitive is a single CartesianDMP over the whole
-demonstration. Both carry the demonstration's gripper button presses, mapped onto the clock of
-whatever temporal scaling the rollout uses.
+full-task primitive (eqs. 10-12). The regular primitive is the paper's baseline of Experiment 2
+(Sec. V-C.2): one CartesianDMP from the start of the demonstration to the end of the insertion
+(where the part is released), its goal the demonstrated pose at the insertion end, followed by
+the retraction as a second primitive, the two joined (eqs. 10-12) as the paper executes them.
+Both have the same total number of kernels (default 5 x 50 = 125 + 125). Both carry the
+demonstration's gripper button presses, mapped onto the clock of whatever temporal scaling
+the rollout uses.
 
 Generalization to a new insertion pose (paper Sec. V-C.2, Experiment 2):
 
@@ -12,7 +16,12 @@ Generalization to a new insertion pose (paper Sec. V-C.2, Experiment 2):
   the hole's vertical axis when the goal turns); its start is the insertion approach's goal, so
   the insertion approach is retargeted to the new approach point; the retraction starts from the
   moved insertion end and keeps its own goal; the initial approach and the pickup are unchanged.
-- **regular**: the single primitive's goal moves by the same offset (rotation likewise).
+- **regular**: the first primitive's goal moves to the new insertion end (the demonstrated
+  insertion end plus the offset, its orientation turned by the yaw); the DMP's dynamics spread
+  the change over the whole approach and insertion (Kulvicius' ramped goal, eq. 12), so the
+  insertion is only as straight as the ramp makes it -- the paper's point that a regular DMP
+  generalizes "only in the last stages, close to the insertion". The retraction starts from the
+  moved insertion end and keeps its own goal, as in the segmented primitive.
 """
 
 from __future__ import annotations
@@ -46,6 +55,7 @@ DEFAULT_SPEED_FACTORS: Mapping[str, float] = {
 insertion); 1.5 means 1.5 times as fast as demonstrated."""
 
 _INSERTION = PHASE_NAMES.index("insertion")
+_RETRACTION = PHASE_NAMES.index("retraction")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -55,7 +65,8 @@ class TaskPrimitive:
     Attributes
     ----------
     dmp : CartesianDMP
-        Five joined segments (segmented) or one (regular).
+        Five joined segments (segmented), or two (regular: start to insertion end, then the
+        retraction).
     method : {"segmented", "regular"}
     phase_names : tuple of str
         The paper's five phases, in order (both methods keep them for timing and metrics).
@@ -111,15 +122,26 @@ class TaskPrimitive:
             mapped.append(GripperEvent(mapped_s, kind))
         return mapped
 
-    def rollout(self, speed_factors=None) -> PoseTrajectory:
-        """Integrate at 125 Hz; a regular primitive takes one tau (speed factors must agree)."""
+    def segment_taus(self, speed_factors=None) -> np.ndarray:
+        """The tau of each of the DMP's segments (one per phase, or the regular primitive's two).
+
+        A regular primitive's first segment spans the first four phases, so they must share one
+        speed; the retraction keeps its own.
+        """
         taus = self.taus(speed_factors)
-        if self.dmp.n_segments == 1:
-            if not np.allclose(taus, taus[0]):
-                raise ValueError("a regular primitive has one timing: give one speed for all")
-            tau = float(taus[0])
-        else:
-            tau = taus
+        if self.method == "segmented":
+            return taus
+        if not np.allclose(taus[:_RETRACTION], taus[0]):
+            raise ValueError(
+                "a regular primitive has one timing up to the insertion end: give one speed "
+                f"for {list(self.phase_names[:_RETRACTION])}"
+            )
+        return np.array([taus[0], taus[_RETRACTION]])
+
+    def rollout(self, speed_factors=None) -> PoseTrajectory:
+        """Integrate at 125 Hz, each segment at its own tau (:meth:`segment_taus`)."""
+        taus = self.taus(speed_factors)
+        tau = self.segment_taus(speed_factors)
         duration = float(np.sum(self.phase_durations_s * taus))
         t = np.arange(int(np.floor(duration * 125.0 + 1e-9)) + 1) / 125.0
         return self.dmp.rollout(t_s=t, tau=tau)
@@ -138,10 +160,12 @@ class TaskPrimitive:
                 centre = self.dmp.goals[_INSERTION, :3] + offset
                 dmp = dmp.rotated(turn, segment=_INSERTION, centre_m=centre)
         else:
-            goal = self.dmp.goal.copy()
+            # The first segment's goal is the insertion end; moving it also moves where the
+            # retraction starts (its ramp runs from that goal to its own, eq. 12).
+            goal = self.dmp.goals[0].copy()
             goal[:3] = goal[:3] + offset
             goal[3:] = quat.multiply(turn, goal[3:])
-            dmp = self.dmp.with_goal(goal)
+            dmp = self.dmp.with_goal(goal, segment=0)
         return dataclasses.replace(self, dmp=dmp)
 
 
@@ -179,17 +203,30 @@ def learn_segmented(
 
 
 def learn_regular(
-    demo: Demonstration, segmentation: TaskSegmentation, n_kernels: int = 250
+    demo: Demonstration, segmentation: TaskSegmentation, n_kernels: int = 50
 ) -> TaskPrimitive:
-    """One CartesianDMP over the whole task.
+    """The paper's regular DMP: one CartesianDMP up to the insertion end, then the retraction.
 
-    The default ``n_kernels`` equals the segmented primitive's total (5 phases x 50), so the
-    comparison is about segmentation, not capacity. ``segmentation`` only supplies the phase
-    timing used for event mapping and metrics; the primitive itself is not segmented.
+    The first primitive is fitted on the demonstration from its start to the end of the
+    insertion phase (where the part is released), so its goal is the demonstrated pose at the
+    insertion end; the retraction is a second primitive; the two are joined (eqs. 10-12,
+    refitted as :func:`segdmp.dmp.join` does). A joined primitive has one kernel count per
+    segment (eqs. 10-11), so the segmented primitive's total of ``5 * n_kernels`` is shared
+    equally, ``5 * n_kernels // 2`` each (125 + 125 by default): the comparison is about
+    segmentation, not capacity. ``segmentation`` supplies the insertion end and the phase
+    timing used for event mapping and metrics.
     """
-    dmp = CartesianDMP.fit(demo.t_s - demo.t_s[0], demo.position_m, demo.quaternion_wxyz, n_kernels)
+    _, end = segmentation.phases["insertion"]
+    pieces = (demo.slice(0, end + 1), segmentation.split(demo)["retraction"])
+    per_segment = max(2, 5 * int(n_kernels) // 2)
+    fitted = [
+        CartesianDMP.fit(
+            piece.t_s - piece.t_s[0], piece.position_m, piece.quaternion_wxyz, per_segment
+        )
+        for piece in pieces
+    ]
     durations, events, path = _common(demo, segmentation)
-    return TaskPrimitive(dmp, "regular", PHASE_NAMES, durations, events, path)
+    return TaskPrimitive(join(fitted), "regular", PHASE_NAMES, durations, events, path)
 
 
 def insertion_path_error_m(

@@ -42,10 +42,37 @@ def test_segmented_keeps_the_insertion_where_regular_does_not(generalization):
     for offset in (0.0, 10.0):
         assert by[("segmented", offset)].success
         assert by[("segmented", offset)].insertion_path_error_mm < 1.0
-    # Moving a regular DMP's goal drags the whole insertion path along only partly.
+    # The regular DMP reaches the moved insertion end through its ramped goal, so during the
+    # insertion it strays further from the moved demonstration than the rigidly moved segment.
     assert (
         by[("regular", 10.0)].insertion_path_error_mm
-        > 3 * by[("segmented", 10.0)].insertion_path_error_mm
+        > by[("segmented", 10.0)].insertion_path_error_mm
+    )
+
+
+def test_regular_baseline_aims_at_the_insertion_end(generalization):
+    import numpy as np
+
+    from segdmp.experiments import learn_regular
+    from segdmp.segment import segment_task
+
+    demo, _ = generalization
+    segmentation = segment_task(demo)
+    regular = learn_regular(demo, segmentation)
+    # Its first segment ends where the demonstrator released the part in the socket...
+    release = segmentation.release_index
+    assert segmentation.phases["insertion"][1] == release
+    np.testing.assert_allclose(regular.dmp.goals[0], demo.pose[release], atol=1e-9)
+    # ...moved with the target, and the retraction starts from there.
+    offset = np.array([0.01, -0.005, 0.0])
+    moved = regular.generalized(offset)
+    np.testing.assert_allclose(moved.dmp.goals[0, :3], demo.position_m[release] + offset)
+    np.testing.assert_allclose(moved.dmp.system.starts[1], moved.dmp.system.goals[0])
+    rollout = moved.rollout()
+    end_s = moved.phase_windows_s()["insertion"][1]
+    at_end = int(np.argmin(np.abs(rollout.t - end_s)))
+    np.testing.assert_allclose(
+        rollout.positions[at_end], demo.position_m[release] + offset, atol=2e-3
     )
 
 

@@ -3,16 +3,19 @@
 A USB insertion is taught once. The insertion target (the socket rig) is then moved in 5 mm
 steps along x and along y of the robot base frame (0, +-5, +-10, +-15 mm), and both primitives
 are replayed: the segmented one with only its insertion segment moved (the insertion approach
-retargeted, see :mod:`segdmp.experiments._task_primitive`), the regular one with its goal moved
-by the same offset. Both run at the demonstrated speed and, as every execution of the kit, with
-the force P-controller of eqs. 13-14 during their insertion phase (``force_control=False``: the
-stiff replay), so the only difference is segmentation.
+retargeted, see :mod:`segdmp.experiments._task_primitive`); the regular one as the paper's
+baseline, one DMP from the start to the insertion end (the release) with the retraction joined
+after it and as many kernels in total, with that DMP's goal moved to the new insertion end
+(the demonstrated insertion end plus the offset) and the retraction starting there. Both run at
+the demonstrated speed and, as every execution of the kit, with the force P-controller of
+eqs. 13-14 during their insertion phase (``force_control=False``: the stiff replay), so the
+only difference is segmentation.
 
 For each run the record holds the outcome, the peak part-fixture contact force and the
 insertion path error: the largest distance from the executed TCP path during the insertion
 phase to the demonstrated insertion path translated to the new target
-(:func:`~segdmp.experiments.insertion_path_error_m`). The zero offset is run once per method
-and reported under both axes (the cell is deterministic, so a second run would repeat it).
+(:func:`~segdmp.experiments.insertion_path_error_m`). The zero offset is the same target for
+both axes, so it is run once per method and reported under both.
 """
 
 from __future__ import annotations

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from segdmp import quaternion, sim
+from segdmp.data import Demonstration
 from segdmp.dmp import ForceCoupling
 from segdmp.sim import _robot
 from segdmp.sim._cell import _Q_GUESS, TOOL_DOWN
@@ -174,3 +177,79 @@ def test_compliance_centre_is_the_part_tip_for_insertions_and_the_tcp_otherwise(
         piece = sim.workpiece(task)
         expected = [0.0, 0.0, piece.grasp_in_part_m[2]] if piece.insertion else [0.0] * 3
         assert np.allclose(centre, expected)
+
+
+# -- the loop's helpers -----------------------------------------------------------------------
+def test_the_filter_factor_is_the_exact_first_order_discretisation():
+    alpha = sim.filter_factor(2.0)
+    assert alpha == pytest.approx(1.0 - np.exp(-2.0 * np.pi * 2.0 / CONTROL_HZ), rel=1e-15)
+    # a unit step through y += alpha (u - y) reaches 1 - 1/e after one time constant
+    y, ticks = 0.0, int(round(CONTROL_HZ / (2.0 * np.pi * 2.0)))
+    for _ in range(ticks):
+        y += alpha * (1.0 - y)
+    assert y == pytest.approx(1.0 - np.exp(-1.0), abs=0.01)
+    assert sim.filter_factor(20.0) > sim.filter_factor(2.0)
+    for bad in (0.0, -1.0, np.nan):
+        with pytest.raises(ValueError, match="cutoff_hz"):
+            sim.filter_factor(bad)
+
+
+def test_the_loop_gain_takes_the_stiffest_axis_and_the_filter():
+    stiffness = np.array([5e3, 6e4, 2e4])
+    g = sim.force_loop_gain(8e-5, stiffness, cutoff_hz=2.0)
+    assert g == pytest.approx(8e-5 * 6e4 * sim.filter_factor(2.0))
+    assert sim.force_loop_gain(8e-5, stiffness) == g  # 2 Hz is the controller's default
+    assert sim.force_loop_gain(8e-5, stiffness, cutoff_hz=20.0) > 6 * g
+
+
+def test_the_cutoff_sets_how_fast_the_correction_follows_the_force():
+    force = np.array([2.0, 0.0, 0.0])
+    lever = _robot.TCP_IN_SENSOR_M  # centre at the TCP: the force's moment about the sensor
+    wrench = [*force, *np.cross(lever, force)]
+    for cutoff in (2.0, 20.0):
+        controller = _controller(np.zeros(3))
+        controller = sim.ForceControlled(
+            controller.tracker, ForceCoupling(), np.zeros(3), cutoff_hz=cutoff
+        )
+        assert controller.cutoff_hz == cutoff
+        shift = _act(controller, wrench, ticks=1).position_m - [0.45, 0.0, 0.1]
+        expected = sim.filter_factor(cutoff) * ForceCoupling().gain_m_per_N * TOOL_DOWN @ force
+        assert shift == pytest.approx(expected, rel=1e-9)
+    with pytest.raises(ValueError, match="cutoff_hz"):
+        sim.ForceControlled(controller.tracker, ForceCoupling(), None, cutoff_hz=100.0)
+
+
+def test_force_controlled_passes_its_cutoff_on_and_defaults_to_2_hz():
+    t = np.arange(50) / CONTROL_HZ
+    quat = np.tile(quaternion.from_matrix(TOOL_DOWN), (50, 1))
+    reference = sim.ReferenceTrajectory.of(
+        (t, np.tile([0.45, 0.0, 0.1], (50, 1)), quat), insertion_window_s=(0.1, 0.3)
+    )
+    assert sim.force_controlled(reference).cutoff_hz == sim.ForceControlled.CUTOFF_HZ == 2.0
+    assert sim.force_controlled(reference, cutoff_hz=20.0).cutoff_hz == 20.0
+
+
+def _recording(force_N):
+    n = len(force_N)
+    return Demonstration(
+        np.arange(n) / CONTROL_HZ,
+        np.tile([0.45, 0.0, 0.1], (n, 1)),
+        np.tile([1.0, 0.0, 0.0, 0.0], (n, 1)),
+        force_N=np.asarray(force_N, dtype=float),
+    )
+
+
+def test_ringing_is_the_rms_force_step_inside_the_window_only():
+    n = 250
+    force = np.zeros((n, 3))
+    force[:, 2] = 10.0  # steady: no ringing
+    force[125:, 0] = 3.0 * (-1.0) ** np.arange(n - 125)  # a two-tick oscillation from 1 s on
+    recording = _recording(force)
+    assert sim.force_ringing_N(recording, (0.0, 0.99)) == 0.0
+    # every step inside [1.0, 1.99] s is 6 N
+    assert sim.force_ringing_N(recording, (1.0, 1.99)) == pytest.approx(6.0, rel=1e-12)
+    # the window is on the trajectory's clock: a replay starting at 5 s of its demonstration
+    assert sim.force_ringing_N(recording, (6.0, 6.99), start_s=5.0) == pytest.approx(6.0)
+    assert sim.force_ringing_N(recording, (50.0, 60.0)) == 0.0
+    with pytest.raises(ValueError, match="force_N"):
+        sim.force_ringing_N(dataclasses.replace(recording, force_N=None), (0.0, 1.0))

@@ -35,6 +35,9 @@ __all__ = [
     "controller_factory",
     "force_controlled",
     "tcp_stiffness",
+    "filter_factor",
+    "force_loop_gain",
+    "force_ringing_N",
 ]
 
 SETTLE_S = 0.5
@@ -242,7 +245,8 @@ class ForceControlled:
 
     While ``coupling.active(t)`` on the trajectory's clock, the wrench, taken about the
     compliance centre ``centre_in_tool_m`` (tool frame; the held part's leading point in an
-    execution, see :func:`segdmp.sim.execute`) and low-passed at :attr:`CUTOFF_HZ`, shifts
+    execution, see :func:`segdmp.sim.execute`) and low-passed at ``cutoff_hz`` (default
+    :attr:`CUTOFF_HZ`, 2 Hz; :func:`filter_factor` gives its per-tick factor), shifts
     and turns the tracker's target: ``y = y_T + K_F q F q^-1`` and ``q = exp(K_M q M q^-1)
     q_T``, the turn made about the centre, with ``q`` the measured orientation
     (:meth:`segdmp.dmp.ForceCoupling.offset`). A lateral force at the part's tip then moves
@@ -264,10 +268,21 @@ class ForceControlled:
     """
 
     CUTOFF_HZ = 2.0
+    """The default cutoff of the wrench's low-pass filter (``cutoff_hz`` replaces it)."""
 
     def __init__(
-        self, tracker: TrajectoryTracker, coupling: ForceCoupling, centre_in_tool_m=None
+        self,
+        tracker: TrajectoryTracker,
+        coupling: ForceCoupling,
+        centre_in_tool_m=None,
+        cutoff_hz: float | None = None,
     ) -> None:
+        cutoff_hz = self.CUTOFF_HZ if cutoff_hz is None else float(cutoff_hz)
+        if not np.isfinite(cutoff_hz) or not 0.0 < cutoff_hz <= CONTROL_HZ / 2:
+            raise ValueError(
+                f"cutoff_hz must be in (0, {CONTROL_HZ / 2:g}] Hz (half the control rate), "
+                f"got {cutoff_hz}"
+            )
         if not isinstance(coupling, ForceCoupling):
             raise TypeError(f"coupling must be a ForceCoupling, got {type(coupling).__name__}")
         centre = np.zeros(3) if centre_in_tool_m is None else np.asarray(centre_in_tool_m, float)
@@ -279,7 +294,8 @@ class ForceControlled:
         self.tracker = tracker
         self.coupling = coupling
         self.centre_in_tool_m = centre
-        self._alpha = 1.0 - np.exp(-2.0 * np.pi * self.CUTOFF_HZ / CONTROL_HZ)
+        self.cutoff_hz = cutoff_hz
+        self._alpha = filter_factor(cutoff_hz)
         # the sensor's measuring origin seen from the centre, for the torque about the centre
         self._sensor_from_centre = -_robot.TCP_IN_SENSOR_M - centre
         self._filtered = np.zeros(6)
@@ -332,6 +348,87 @@ def tcp_stiffness(q_rad, gains) -> tuple[np.ndarray, np.ndarray]:
     )
 
 
+def filter_factor(cutoff_hz: float, rate_hz: float = CONTROL_HZ) -> float:
+    """The per-tick factor ``alpha`` of a first-order low-pass filter.
+
+    The filter is ``y[k+1] = y[k] + alpha (u[k] - y[k])``, the exact discretisation of a
+    first-order lag with cutoff ``f_c`` sampled at ``rate_hz``.
+
+    Parameters
+    ----------
+    cutoff_hz : float
+        The filter's cutoff frequency ``f_c``, Hz (> 0).
+    rate_hz : float
+        The sampling rate, Hz; the 125 Hz control rate by default.
+
+    Returns
+    -------
+    float
+        ``alpha = 1 - exp(-2 pi f_c / rate_hz)``, in (0, 1).
+    """
+    if not (np.isfinite(cutoff_hz) and np.isfinite(rate_hz)) or cutoff_hz <= 0 or rate_hz <= 0:
+        raise ValueError(f"cutoff_hz and rate_hz must be > 0, got {cutoff_hz} and {rate_hz}")
+    return float(1.0 - np.exp(-2.0 * np.pi * cutoff_hz / rate_hz))
+
+
+def force_loop_gain(gain, stiffness, cutoff_hz: float = ForceControlled.CUTOFF_HZ) -> float:
+    """The force controller's loop gain per control period against a rigid contact.
+
+    In contact the setpoint shift of eq. 13 (or the turn of eq. 14) closes a loop through the
+    arm's stiffness; behind the wrench filter its gain per tick is ``g = K k alpha`` along the
+    stiffest axis (see :class:`ForceControlled`, "Stability").
+
+    Parameters
+    ----------
+    gain : float
+        ``K_F`` in m/N (or ``K_M`` in rad/(N m)).
+    stiffness : float or array
+        The arm's stiffness at the TCP, N/m (or N m/rad), e.g. the first array of
+        :func:`tcp_stiffness`; the largest entry is used.
+    cutoff_hz : float
+        The wrench filter's cutoff, Hz (the controller's 2 Hz by default).
+
+    Returns
+    -------
+    float
+        ``g = gain * max(stiffness) * filter_factor(cutoff_hz)``, dimensionless.
+    """
+    return float(gain) * float(np.max(stiffness)) * filter_factor(cutoff_hz)
+
+
+def force_ringing_N(recording: Demonstration, window_s, start_s: float = 0.0) -> float:
+    """How much the measured force rings in a time window of an execution.
+
+    The RMS over the window of the tick-to-tick change of the wrist force,
+    ``sqrt(mean_k |F[k+1] - F[k]|^2)``. A steady insertion gives little more than the sensor's
+    noise (about 0.14 N in the cell); a force loop past its stability bound rings at up to half
+    the control rate and gives several times that.
+
+    Parameters
+    ----------
+    recording : Demonstration
+        The execution's log (``ExecutionOutcome.recording``), with ``force_N``.
+    window_s : (start_s, end_s)
+        The window on the trajectory's clock, e.g. :func:`segdmp.sim.insertion_window_of` of
+        the replayed demonstration.
+    start_s : float
+        The trajectory time of the recording's first sample (a replay of a demonstration
+        starts at the demonstration's first sample, ``demo.t_s[0]``).
+
+    Returns
+    -------
+    float
+        The RMS force change per tick, N; 0.0 when the window holds fewer than two samples.
+    """
+    if recording.force_N is None:
+        raise ValueError(f"{recording.source}: the recording has no force_N")
+    begin, end = (float(v) for v in window_s)
+    t = recording.t_s - recording.t_s[0] + float(start_s)
+    inside = (t >= begin) & (t <= end)
+    steps = np.diff(recording.force_N[inside], axis=0)
+    return float(np.sqrt(np.mean(np.sum(steps**2, axis=1)))) if len(steps) else 0.0
+
+
 ControllerFactory = Callable[[ReferenceTrajectory], Controller]
 """Makes the controller of one episode from the trajectory it is to follow."""
 
@@ -373,12 +470,19 @@ def force_controlled(
     reference: ReferenceTrajectory,
     coupling: ForceCoupling | None = None,
     centre_in_tool_m=None,
+    cutoff_hz: float | None = None,
 ) -> ForceControlled | TrajectoryTracker:
     """Track the path, with the force P-controller (eqs. 13-14) in the insertion window.
 
     ``coupling`` (default gains when None) acts in ``reference.insertion_window_s``, from
     :data:`WINDOW_LEAD_S` before its start; ``centre_in_tool_m`` is the compliance centre
-    (the TCP when None). A reference without an insertion is tracked by position throughout.
+    (the TCP when None); ``cutoff_hz`` the wrench filter's cutoff (2 Hz when None). A
+    reference without an insertion is tracked by position throughout. Other gains in a
+    replay, e.g. for a gain sweep::
+
+        factory = functools.partial(sim.force_controlled, coupling=ForceCoupling(3e-4),
+                                    centre_in_tool_m=sim.compliance_centre_in_tool("usb"))
+        sim.replay(demo, controller=factory)
     """
     if reference.insertion_window_s is None:
         return TrajectoryTracker(reference)
@@ -386,7 +490,7 @@ def force_controlled(
     coupling = (ForceCoupling() if coupling is None else coupling).within(
         start - WINDOW_LEAD_S, end
     )
-    return ForceControlled(TrajectoryTracker(reference), coupling, centre_in_tool_m)
+    return ForceControlled(TrajectoryTracker(reference), coupling, centre_in_tool_m, cutoff_hz)
 
 
 register_controller("track", TrajectoryTracker)

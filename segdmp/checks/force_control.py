@@ -1,7 +1,8 @@
-"""Checkers for notebook 06, force control: eq. 13's rotated force and a stable gain.
+"""Checkers for notebook 06, force control: eq. 13's rotated force, eq. 14's turn, a stable gain.
 
 >>> from segdmp.checks import force_control
 >>> force_control.check_force_offset(force_offset)  # doctest: +SKIP
+>>> force_control.check_torque_turn(torque_turn)  # doctest: +SKIP
 >>> force_control.check_stable_gain(stable_gain)  # doctest: +SKIP
 """
 
@@ -14,7 +15,7 @@ import numpy as np
 from segdmp import quaternion
 from segdmp.checks._core import Mismatch, checker
 
-__all__ = ["check_force_offset", "check_stable_gain"]
+__all__ = ["check_force_offset", "check_torque_turn", "check_stable_gain"]
 
 
 @checker("the setpoint shift of eq. 13")
@@ -57,6 +58,74 @@ def _offset_hint(got: np.ndarray, q: np.ndarray, force: np.ndarray, gain: float)
     if np.allclose(got, quaternion.rotate(q, force)):
         return "scale the rotated force by K_F (metres per newton)"
     return "rotate F by q (segdmp.quaternion.rotate) and multiply by K_F"
+
+
+@checker("the turn of eq. 14")
+def check_torque_turn(torque_turn: Callable) -> str:
+    """Check ``torque_turn(q_wxyz, torque_tool_Nm, gain_rad_per_Nm) -> (4,)``.
+
+    Eq. 14 of the paper adds ``K_M q {0, M} q^-1`` to the orientation: the tool-frame torque
+    rotated into the base frame and scaled by ``K_M``, a rotation vector. As a turn it is the
+    unit quaternion ``exp(K_M q M q^-1)`` (:func:`segdmp.quaternion.exp`), put in front of
+    the DMP's orientation. The reference is :meth:`segdmp.dmp.ForceCoupling.offset`; ``-q``
+    is the same turn as ``q`` and is accepted. The gains are large enough (turns up to about
+    a radian) that half and double angles are told apart.
+    """
+    from segdmp.dmp import ForceCoupling
+
+    rng = np.random.default_rng(15)
+    for case in range(20):
+        q = quaternion.normalize(rng.normal(size=4)) if case else np.array([0.0, 1.0, 0.0, 0.0])
+        torque = rng.uniform(-3.0, 3.0, 3)
+        gain = float(rng.choice([1e-3, 0.05, 0.3]))
+        _, want = ForceCoupling(0.0, gain).offset(q, np.zeros(3), torque)
+        got = np.asarray(torque_turn(q.copy(), torque.copy(), gain), dtype=float)
+        if got.shape != (4,):
+            hint = (
+                "that is the rotation vector K_M q M q^-1: return it as a unit quaternion "
+                "(segdmp.quaternion.exp)"
+                if got.shape == (3,)
+                else "return one unit quaternion [w, x, y, z]"
+            )
+            raise Mismatch(f"you returned shape {got.shape}, expected (4,)", hint)
+        if not (np.allclose(got, want, atol=1e-12) or np.allclose(got, -want, atol=1e-12)):
+            raise Mismatch(
+                f"q = {np.round(q, 3).tolist()}, M = {np.round(torque, 2).tolist()} N m, "
+                f"K_M = {gain:g} rad/(N m): got {np.round(got, 6).tolist()}, expected "
+                f"{np.round(want, 6).tolist()}",
+                _turn_hint(got, q, torque, gain),
+            )
+    return "matches exp(K_M q {0, M} q^-1) on 20 orientations, torques and gains"
+
+
+def _turn_hint(got: np.ndarray, q: np.ndarray, torque: np.ndarray, gain: float) -> str:
+    rotated = quaternion.rotate(q, torque)
+
+    def same_turn(candidate) -> bool:
+        candidate = np.asarray(candidate, dtype=float)
+        return np.allclose(got, candidate, atol=1e-9) or np.allclose(got, -candidate, atol=1e-9)
+
+    if same_turn(quaternion.exp(gain * torque)):
+        return "M is measured in the tool frame: rotate it into the base frame with q"
+    if same_turn(quaternion.exp(gain * quaternion.rotate(quaternion.conjugate(q), torque))):
+        return "q {0, M} q^-1 rotates from the tool into the base frame; you used q^-1 M q"
+    if same_turn(np.concatenate([[0.0], gain * rotated])):
+        return (
+            "{0, K_M M} is a pure quaternion, not a turn: make the rotation vector a unit "
+            "quaternion with segdmp.quaternion.exp"
+        )
+    if same_turn(quaternion.exp(rotated)):
+        return "scale the rotated torque by K_M (radians per newton metre)"
+    if same_turn(quaternion.exp(2.0 * gain * rotated)) or same_turn(
+        quaternion.exp(0.5 * gain * rotated)
+    ):
+        return (
+            "the turn's angle is K_M |M|, and a unit quaternion holds half of it: "
+            "[cos(angle / 2), sin(angle / 2) axis] (segdmp.quaternion.exp does this)"
+        )
+    if same_turn(quaternion.to_xyzw(quaternion.exp(gain * rotated))):
+        return "quaternions are [w, x, y, z] here, w first"
+    return "rotate M by q, scale by K_M, and take segdmp.quaternion.exp of the result"
 
 
 @checker("a stable gain from a measured loop")

@@ -18,8 +18,6 @@ import argparse
 import os
 from concurrent.futures import ProcessPoolExecutor
 
-import numpy as np
-
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 DEFAULT_KF, DEFAULT_KM = 8e-5, 1e-3
@@ -43,30 +41,27 @@ def _demo(task, seed, folder):
 
 
 def _one(item):
+    import functools
+
     from segdmp import sim
     from segdmp.dmp import ForceCoupling
-    from segdmp.sim._controllers import WINDOW_LEAD_S
 
     task, seed, folder, (label, kf, km, cutoff) = item
     name = f"{task}:{seed}"
     demo = _demo(task, seed, folder)
     start, end = sim.insertion_window_of(demo)
-    coupling = ForceCoupling(kf, km).within(start - WINDOW_LEAD_S, end)
-    centre = sim.compliance_centre_in_tool(task)
-
-    class Filtered(sim.ForceControlled):
-        CUTOFF_HZ = cutoff
-
-    def factory(reference):
-        return Filtered(sim.TrajectoryTracker(reference), coupling, centre)
-
-    outcome = sim.replay(demo, force_control=False, controller=factory)
+    factory = functools.partial(
+        sim.force_controlled,
+        coupling=ForceCoupling(kf, km),
+        centre_in_tool_m=sim.compliance_centre_in_tool(task),
+        cutoff_hz=cutoff,
+    )
+    outcome = sim.replay(demo, controller=factory)
     rec = outcome.recording
+    ringing = sim.force_ringing_N(rec, (start, end), start_s=demo.t_s[0])
     # the replay's clock starts at the demonstration's first sample
     t = rec.t_s - rec.t_s[0] + demo.t_s[0]
     inside = (t >= start) & (t <= end)
-    steps = np.diff(rec.force_N[inside], axis=0)
-    ringing = float(np.sqrt(np.mean(np.sum(steps**2, axis=1)))) if len(steps) else 0.0
     joints = rec.joint_positions_rad
     q_goal = joints[inside][-1] if inside.any() else joints[-1]
     return name, label, kf, km, cutoff, outcome.failure, outcome.peak_force_N, ringing, q_goal
@@ -79,7 +74,6 @@ def main() -> int:
     parser.add_argument("--demos", default=None)
     args = parser.parse_args()
     from segdmp import sim
-    from segdmp.sim._robot import CONTROL_HZ
 
     runs = [(spec.split(":")[0], int(spec.split(":")[1])) for spec in args.runs]
     work = [(task, seed, args.demos, row) for task, seed in runs for row in SWEEP]
@@ -91,11 +85,12 @@ def main() -> int:
         f"  {'outcome':<13}{'peak N':>8}{'ringing N':>10}"
     )
     for task, label, kf, km, cutoff, failure, peak, ringing, q_goal in results:
-        alpha = 1.0 - np.exp(-2.0 * np.pi * cutoff / CONTROL_HZ)
         k, k_rot = sim.tcp_stiffness(q_goal, sim.EXECUTION_GAINS)
+        g_f = sim.force_loop_gain(kf, k, cutoff)
+        g_m = sim.force_loop_gain(km, k_rot, cutoff)
         print(
-            f"{task:<11}{label:<7}{kf:>9.1e}{km:>9.1e}{cutoff:>7.0f}{kf * k[-1] * alpha:>6.2f}"
-            f"{km * k_rot[-1] * alpha:>6.2f}  {failure or 'success':<13}{peak:>8.1f}"
+            f"{task:<11}{label:<7}{kf:>9.1e}{km:>9.1e}{cutoff:>7.0f}{g_f:>6.2f}"
+            f"{g_m:>6.2f}  {failure or 'success':<13}{peak:>8.1f}"
             f"{ringing:>10.2f}"
         )
     return 0

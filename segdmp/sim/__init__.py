@@ -74,6 +74,7 @@ from segdmp.sim._config import (
 )
 from segdmp.sim._controllers import (
     CONTROLLERS,
+    WINDOW_LEAD_S,
     ControllerFactory,
     ForceControlled,
     ReferenceTrajectory,
@@ -140,6 +141,7 @@ __all__ = [
     "filter_factor",
     "force_loop_gain",
     "force_ringing_N",
+    "WINDOW_LEAD_S",
     "compliance_centre_in_tool",
     "OutcomeMonitor",
     "GroundTruthLabels",

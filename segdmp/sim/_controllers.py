@@ -26,6 +26,7 @@ from segdmp.sim._episode import Command, Controller, Observation
 from segdmp.sim._robot import CONTROL_HZ
 
 __all__ = [
+    "WINDOW_LEAD_S",
     "ReferenceTrajectory",
     "TrajectoryTracker",
     "ForceControlled",

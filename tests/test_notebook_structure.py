@@ -85,8 +85,6 @@ def test_ends_with_a_summary_and_the_next_notebook(name):
     assert links[-1] == expected, f"{name}: links on to {links[-1]}, expected {expected}"
     for link in links:
         target = SOLUTIONS / link
-        if Path(link).stem == "06_force_control" and not target.exists():
-            continue  # written in parallel; the link is right once it lands
         assert target.exists(), f"{name}: links to {link}, which does not exist"
 
 

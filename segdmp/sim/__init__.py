@@ -74,12 +74,16 @@ from segdmp.sim._config import (
 )
 from segdmp.sim._controllers import (
     CONTROLLERS,
+    WINDOW_LEAD_S,
     ControllerFactory,
     ForceControlled,
     ReferenceTrajectory,
     TrajectoryTracker,
     controller_factory,
+    filter_factor,
     force_controlled,
+    force_loop_gain,
+    force_ringing_N,
     register_controller,
     tcp_stiffness,
 )
@@ -134,6 +138,10 @@ __all__ = [
     "controller_factory",
     "force_controlled",
     "tcp_stiffness",
+    "filter_factor",
+    "force_loop_gain",
+    "force_ringing_N",
+    "WINDOW_LEAD_S",
     "compliance_centre_in_tool",
     "OutcomeMonitor",
     "GroundTruthLabels",

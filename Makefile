@@ -23,7 +23,7 @@ NO_NBGRADER := $(foreach ext,assignment_list course_list formgrader validate_ass
 TEST_ENV := OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MPLBACKEND=Agg PYTHONHASHSEED=0
 NBVAL := --nbval --nbval-current-env --nbval-sanitize-with .nbval-sanitize.cfg --nbval-cell-timeout=300
 
-.PHONY: lab test notebooks solutions bench lint install lock clean-venv
+.PHONY: lab test test-library test-notebooks notebooks solutions bench lint install lock clean-venv
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -53,7 +53,17 @@ test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 	$(BIN)/segdmp course check
-	$(TEST_ENV) $(BIN)/pytest tests
+	@# Each suite runs on one BLAS/OpenMP thread: on two cores the two run side by side, and
+	@# each one's output is printed whole when it ends.
+	$(MAKE) --no-print-directory -j2 --output-sync=target test-library test-notebooks
+
+# The library's tests and the JupyterLab browser test.
+test-library: $(STAMP)
+	$(TEST_ENV) $(BIN)/pytest tests --ignore=tests/test_notebooks_student.py
+
+# The student notebooks run to their exercises, and nbval re-runs the solutions.
+test-notebooks: $(STAMP)
+	$(TEST_ENV) $(BIN)/pytest tests/test_notebooks_student.py
 	$(TEST_ENV) $(BIN)/pytest $(NBVAL) solutions tests/fixtures/course/solutions
 
 ## notebooks: regenerate notebooks/ (student versions) from solutions/

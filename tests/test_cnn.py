@@ -276,6 +276,6 @@ def test_a_recording_at_another_rate_is_refused():
     slow = demo.replace(t_s=demo.t_s * 2.0)  # 62.5 Hz
     with pytest.raises(DemonstrationError, match=r"62.5 Hz; the detector reads 125 Hz"):
         cnn.detect_insertions(model, slow)
-    in_ms = demo.replace(t_s=demo.t_s * 1000.0)
-    with pytest.raises(DemonstrationError, match="time_unit='ms'"):
-        cnn.detect_insertions(model, in_ms)
+    # Times in milliseconds never reach the detector: the demonstration refuses them.
+    with pytest.raises(DemonstrationError, match="look like ms: divide by 1000"):
+        demo.replace(t_s=demo.t_s * 1000.0)

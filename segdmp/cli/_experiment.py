@@ -1,10 +1,11 @@
-"""``segdmp pipeline`` and ``segdmp experiment generalization``."""
+"""``segdmp pipeline``, ``segdmp experiment generalization`` and ``segdmp experiment table2``."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from segdmp.cli import CommandError
 from segdmp.cli._arguments import (
@@ -20,6 +21,7 @@ from segdmp.cli._progress import add_progress_arguments, wants_progress
 _MAX_OFFSET_MM = 50.0
 _MAX_YAW_DEG = 45.0
 _MAX_SEED = 2**31 - 1
+_MAX_DEMONSTRATIONS = 1000
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -108,6 +110,46 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_cluster_arguments(general)
     add_progress_arguments(general)
     general.set_defaults(func=run_generalization_command)
+
+    table2 = which.add_parser(
+        "table2",
+        help="Table II: success rates of regular and segmented DMPs at the original goal, a "
+        "new position, a new position and yaw",
+    )
+    table2.add_argument(
+        "--tasks",
+        nargs="+",
+        default=None,
+        metavar="TASK",
+        help="insertion tasks (default: usb usb-b pipe ring square-peg)",
+    )
+    table2.add_argument(
+        "--n",
+        type=integer_in(1, _MAX_DEMONSTRATIONS, "--n"),
+        default=2,
+        help="demonstrators per task (default 2, quick; 20 for the real table)",
+    )
+    table2.add_argument(
+        "--seed", type=integer_in(0, _MAX_SEED, "--seed"), default=0, help="the master seed"
+    )
+    table2.add_argument(
+        "--out",
+        default=None,
+        help="folder for table2.json and demonstrations/ (default build/table2); a rerun "
+        "reuses the demonstration files there made with the same settings and rewrites "
+        "table2.json from them",
+    )
+    add_force_argument(
+        table2, "table2.json and the demonstration files in --out, recomputing every one,"
+    )
+    table2.add_argument(
+        "--json",
+        action="store_true",
+        help="print the report (settings, environment, summary, records) as JSON",
+    )
+    add_cluster_arguments(table2)
+    add_progress_arguments(table2)
+    table2.set_defaults(func=run_table2_command)
 
 
 def _parse_task(task: str) -> None:
@@ -213,3 +255,74 @@ def run_generalization_command(args: argparse.Namespace) -> int:
         print(format_records(records))
         print(f"wrote {out / 'generalization.json'} and {out / 'fig7.png'}")
     return 0
+
+
+def run_table2_command(args: argparse.Namespace) -> int:
+    from segdmp import sim
+    from segdmp._atomic import atomic_write_text, check_writable_folder
+    from segdmp._parallel import ClusterError
+    from segdmp.cli._arguments import _refuse_kit_folder
+    from segdmp.experiments import Table2FileError, format_table2, run_table2, table2_report
+
+    insertion = [t for t in sim.TASKS if sim.workpiece(t).insertion]
+    tasks = list(dict.fromkeys(args.tasks)) if args.tasks else insertion
+    for task in tasks:
+        if task not in insertion:
+            raise CommandError(
+                f"--tasks: {task!r} is not an insertion task; use {', '.join(insertion)}"
+            )
+    out = Path(args.out or "build/table2")
+    if args.out is None:
+        _refuse_kit_folder(out, "--out")
+    try:
+        check_writable_folder(out)
+    except ValueError as err:
+        raise CommandError(f"--out {err}") from None
+    methods = ("regular", "segmented")
+    if not args.force:
+        _check_same_table2(out / "table2.json", tasks, args.n, args.seed, methods)
+    try:
+        demonstrations = run_table2(
+            tasks=tasks,
+            n_demonstrations=args.n,
+            seed=args.seed,
+            methods=methods,
+            out_dir=out,
+            jobs=args.jobs,
+            scheduler=args.scheduler,
+            progress=wants_progress(args),
+            resume=not args.force,
+        )
+    except ClusterError as err:
+        raise CommandError(str(err)) from err
+    except Table2FileError as err:
+        raise CommandError(str(err)) from err
+    report = table2_report(
+        demonstrations, tasks=tasks, n_demonstrations=args.n, seed=args.seed, methods=methods
+    )
+    atomic_write_text(out / "table2.json", json.dumps(report, indent=2) + "\n")
+    if args.json:
+        print(json.dumps(report, indent=2))
+    else:
+        print(format_table2(report["summary"]))
+        print(
+            f"wrote {out / 'table2.json'} and {len(demonstrations)} files in "
+            f"{out / 'demonstrations'}"
+        )
+    return 0
+
+
+def _check_same_table2(path: Path, tasks, n: int, seed: int, methods) -> None:
+    """Refuse to replace a ``table2.json`` of other settings (the same settings: a resume)."""
+    if not path.exists():
+        return
+    try:
+        stored = json.loads(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError):
+        stored = None
+    wanted = {"tasks": list(tasks), "n_demonstrations": n, "seed": seed, "methods": list(methods)}
+    if not isinstance(stored, dict) or any(stored.get(k) != v for k, v in wanted.items()):
+        raise CommandError(
+            f"--out {path.parent}: already holds a table2.json of other settings; pass --force "
+            "to replace it, or give another --out"
+        )

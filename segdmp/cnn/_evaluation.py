@@ -67,12 +67,9 @@ def wilson_interval(successes: int, trials: int, confidence: float = 0.95) -> tu
         return (math.nan, math.nan)
     from scipy.stats import norm
 
-    z = float(norm.ppf(0.5 + confidence / 2.0))
-    p = successes / trials
-    denom = 1.0 + z * z / trials
-    centre = (p + z * z / (2 * trials)) / denom
-    half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / denom
-    return (max(0.0, centre - half), min(1.0, centre + half))
+    from segdmp._stats import wilson_interval as wilson
+
+    return wilson(int(successes), int(trials), float(norm.ppf(0.5 + confidence / 2.0)))
 
 
 def _as_segments(segments, name: str) -> np.ndarray:

@@ -2,7 +2,9 @@
 
 :func:`run_pipeline` is the paper's method end to end (teach, detect, segment, learn,
 generalize, execute, report); :func:`run_generalization` is its Experiment 2 / Fig. 7 (regular
-vs segmented DMPs as the insertion target moves). These import the simulator (pybullet).
+vs segmented DMPs as the insertion target moves); :func:`run_table2` its Table II (success
+rates at the original goal, a new position, a new position and yaw). These import the
+simulator (pybullet).
 """
 
 from segdmp.experiments._generalization import (
@@ -27,6 +29,22 @@ from segdmp.experiments._report import (
     generalization_report,
     read_generalization_report,
 )
+from segdmp.experiments._table2 import (
+    CONDITIONS,
+    METHODS,
+    PAPER_TABLE2,
+    Method,
+    Table2FileError,
+    Table2Record,
+    demonstration_seeds,
+    draw_targets,
+    format_table2,
+    run_demonstration,
+    run_table2,
+    summarize_table2,
+    table2_report,
+    wilson_interval,
+)
 from segdmp.experiments._task_primitive import (
     DEFAULT_SPEED_FACTORS,
     TaskPrimitive,
@@ -36,6 +54,20 @@ from segdmp.experiments._task_primitive import (
 )
 
 __all__ = [
+    "CONDITIONS",
+    "METHODS",
+    "Method",
+    "PAPER_TABLE2",
+    "Table2FileError",
+    "Table2Record",
+    "demonstration_seeds",
+    "draw_targets",
+    "format_table2",
+    "run_demonstration",
+    "run_table2",
+    "summarize_table2",
+    "table2_report",
+    "wilson_interval",
     "DEFAULT_OFFSETS_MM",
     "DEFAULT_SPEED_FACTORS",
     "DETECTORS",

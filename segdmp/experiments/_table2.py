@@ -221,10 +221,12 @@ def run_demonstration(
     methods: Sequence[Method],
     n_kernels: int = 50,
     force_control: bool = True,
+    conditions: Sequence[str] = CONDITIONS,
 ) -> dict:
     """Teach ``task`` with demonstrator ``demo_seed``, then execute every method and condition.
 
-    A pure task for :class:`segdmp._parallel.WorkPool`.
+    A pure task for :class:`segdmp._parallel.WorkPool`. ``conditions`` selects some of
+    :data:`CONDITIONS` (their targets are the same whichever are run).
 
     Returns
     -------
@@ -235,6 +237,9 @@ def run_demonstration(
     from segdmp import sim
     from segdmp.segment import segment_task
 
+    unknown = [c for c in conditions if c not in CONDITIONS]
+    if unknown:
+        raise ValueError(f"conditions: unknown {unknown}; use some of {list(CONDITIONS)}")
     demo = sim.teach(task, seed=demo_seed)
     taught = demo.metadata["outcome"]
     if not taught["success"]:
@@ -250,7 +255,7 @@ def run_demonstration(
     targets = draw_targets(demo_seed)
     for method in methods:
         primitive = method.learn(demo, segmentation, n_kernels)
-        for condition in CONDITIONS:
+        for condition in conditions:
             offset_mm, yaw_deg = targets[condition]
             outcome = method.run(
                 primitive,

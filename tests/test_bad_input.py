@@ -531,6 +531,7 @@ def no_teaching(monkeypatch):
         ["dataset", "generate", "insertion-v1", "--split", "test", "--n", "1", "--out", "/proc/x"],
         ["pipeline", "--out", "/proc/x", "--no-progress"],
         ["experiment", "generalization", "--out", "/proc/x", "--no-progress"],
+        ["experiment", "table2", "--out", "/proc/x", "--no-progress"],
         ["cnn", "detect", "DEMO", "--plot", "/proc/x.png"],
         ["teach", "--task", "usb", "--out", "FILE/x.npz"],
     ],
@@ -555,6 +556,7 @@ def test_unwritable_outputs_are_refused_before_the_work(argv, tmp_path, capsys, 
         (["cnn", "detect", "OUT/d.npz", "--plot", "OUT/p.png"], "p.png"),
         (["pipeline", "--out", "OUT"], "summary.json"),
         (["experiment", "generalization", "--out", "OUT"], "fig7.png"),
+        (["experiment", "table2", "--out", "OUT", "--no-progress"], "table2.json"),
     ],
     ids=lambda a: " ".join(a[:2]) if isinstance(a, list) else a,
 )
@@ -575,6 +577,7 @@ def test_overwrites_every_writing_command_documents_force(capsys):
         ["cnn", "detect"],
         ["pipeline"],
         ["experiment", "generalization"],
+        ["experiment", "table2"],
     ):
         with pytest.raises(SystemExit):
             main([*argv, "--help"])

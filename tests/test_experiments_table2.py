@@ -324,6 +324,13 @@ def test_run_table2_refuses_bad_arguments():
             run_table2(executor=_fake_executor, **kwargs)
 
 
+def test_methods_travel_to_workers():
+    import pickle
+
+    for method in METHODS.values():
+        assert pickle.loads(pickle.dumps(method)) == method
+
+
 def test_a_method_can_be_added_without_changing_the_loop(tmp_path, calls):
     from segdmp.experiments import Method
 

@@ -71,6 +71,15 @@ def test_experiment_with_a_dead_scheduler_fails_before_teaching(capsys):
     assert time.monotonic() - start < CONNECT_TIMEOUT_S + 10  # teaching takes longer
 
 
+def test_table2_with_a_dead_scheduler_fails_before_teaching(capsys, tmp_path):
+    start = time.monotonic()
+    args = ["experiment", "table2", "--tasks", "usb", "--n", "1", "--scheduler", _dead_address()]
+    assert main([*args, "--out", str(tmp_path), "--no-progress"]) == 2
+    assert "no Dask scheduler answers" in capsys.readouterr().err
+    assert not (tmp_path / "table2.json").exists()
+    assert time.monotonic() - start < CONNECT_TIMEOUT_S + 10  # teaching takes longer
+
+
 def test_experiment_options_are_checked_at_parse_time(capsys, tmp_path):
     for bad in (["--offsets-mm", "nan"], ["--offsets-mm", "1e9"], ["--jobs", "0"]):
         with pytest.raises(SystemExit):

@@ -75,7 +75,8 @@ TABLE2_FORMAT = "segdmp-table2-report/1"
 
 # Paper Table II: success rates of the segmented DMP per workpiece and condition ("Original
 # Goal", "Position Change", "Position & Rotation Change", "Total"), transcribed as printed.
-# The paper has no USB-B column; "all" is its "All Pieces" column.
+# The paper has no USB-B column; "all" is its "All Pieces" column (the summary's "all" pools
+# whichever tasks were run, USB-B included).
 PAPER_TABLE2: Mapping[str, Mapping[str, float]] = {
     "square-peg": {
         "original": 1.0,
@@ -133,9 +134,10 @@ METHODS: dict[str, Method] = {
 class Table2Record:
     """One execution: a demonstration's primitive of one method under one condition.
 
-    ``time_to_insert_s`` is the time from the part's arrival at the entrance (first contact
-    with the fixture, or within 5 mm above the hole) until it first reaches its seat depth,
-    for a successful execution; None otherwise.
+    ``time_to_insert_s`` is the time from the part's arrival at the entrance (its first
+    contact with the fixture, or the part within 10 mm of the axis and 5 mm above the
+    entrance, whichever comes first) until it first reaches its seat depth, for a successful
+    execution; None otherwise.
     """
 
     task: str

@@ -23,7 +23,9 @@ watch the ground truth (:class:`OutcomeMonitor` the contact, peak force, path an
 :class:`GroundTruthLabels` the task phases and the insertion), and the outcome is judged at the
 end. The simulated human is one controller (:class:`HumanTeacher`), the trajectory tracker
 another (:class:`TrajectoryTracker`), the force P-controller a wrapper around it
-(:class:`ForceControlled`).
+(:class:`ForceControlled`). When an insertion stalls on the rim, :class:`SpiralSearch` and
+:class:`TiltSearch` (``--controller spiral-search`` / ``tilt-search``) search for the hole under
+force control on top of it (:class:`StallDetector` says when).
 
 Writing a controller
 --------------------
@@ -100,6 +102,14 @@ from segdmp.sim._human import DemonstratorStyle, HumanTeacher
 from segdmp.sim._monitors import GroundTruthLabels, OutcomeMonitor
 from segdmp.sim._outcome import FAILURES, PART_FORCE_LIMIT_N, ExecutionOutcome
 from segdmp.sim._render import render_still
+from segdmp.sim._search import (
+    SpiralSearch,
+    StallDetector,
+    TiltSearch,
+    spiral_offsets,
+    spiral_search,
+    tilt_search,
+)
 from segdmp.sim._sensor import SensorModel
 from segdmp.sim._teach import teach
 from segdmp.sim._workpieces import (
@@ -137,6 +147,12 @@ __all__ = [
     "register_controller",
     "controller_factory",
     "force_controlled",
+    "StallDetector",
+    "SpiralSearch",
+    "TiltSearch",
+    "spiral_offsets",
+    "spiral_search",
+    "tilt_search",
     "tcp_stiffness",
     "filter_factor",
     "force_loop_gain",

@@ -190,7 +190,8 @@ class TrajectoryTracker:
 
     ``reset`` puts the arm at rest at the first pose (damped-least-squares IK from the home
     pose) and lets it settle for 0.2 s; then one pose per tick, the last one held for
-    ``settle_s``.
+    ``settle_s``. While ``held`` is True the clock stands: every tick repeats the current pose
+    and no gripper event falls due (a search wrapper holds the reference while it searches).
     """
 
     def __init__(self, reference: ReferenceTrajectory) -> None:
@@ -201,6 +202,7 @@ class TrajectoryTracker:
         self._press: bool | None = None
         self._press_tick = -1
         self.trajectory_time_s = float(reference.t_s[0])
+        self.held = False
 
     def reset(self, cell: Cell) -> np.ndarray:
         ref = self.reference
@@ -211,6 +213,7 @@ class TrajectoryTracker:
         self._k = 0
         self._event = 0
         self._press_tick = -1
+        self.held = False
         return q_start
 
     def done(self) -> bool:
@@ -222,6 +225,8 @@ class TrajectoryTracker:
     def scheduled_gripper(self) -> bool | None:
         """The gripper event due at this tick (the last one, if several), or None: pressed at
         the start of the tick, before the robot senses it."""
+        if self.held:
+            return None
         if self._press_tick != self._k:
             t_k = self._tick_time_s()
             events = self.reference.gripper_events
@@ -237,7 +242,8 @@ class TrajectoryTracker:
         i = min(k, len(ref.t_s) - 1)
         self.trajectory_time_s = self._tick_time_s()
         press = self.scheduled_gripper()
-        self._k += 1
+        if not self.held:
+            self._k += 1
         return Command(ref.position_m[i], ref.rotation[i], gripper_closed=press)
 
 

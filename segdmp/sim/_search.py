@@ -1,0 +1,542 @@
+"""Force-controlled search when an insertion stalls: a spiral in the plane of the hole, a
+rocking (tilt) about the part's tip.
+
+Both wrap the paper's force-controlled insertion (:class:`~segdmp.sim.ForceControlled` around a
+:class:`~segdmp.sim.TrajectoryTracker`) and stay out of the way until a :class:`StallDetector`
+says the insertion has stalled: in the insertion window the part presses along the hole axis,
+the reference goes on deeper and the part does not. Then the reference is held, the push along
+the axis is regulated to ``press_force_N`` and the search moves the part until it drops (depth
+progress of ``drop_m``); the search's last offset is kept and the reference resumes down to the
+seat. A search that runs out of radius, amplitude or time lifts the part ``lift_m`` off the rim
+and ends the episode holding it (``stuck_on_rim``, the controller's notes say
+``"gave_up"``) rather than pressing on.
+
+The hole axis is the reference's tool z at the stall (tool z points down, base -z, in this
+cell); depth is the TCP position along it.
+"""
+
+from __future__ import annotations
+
+import collections
+import dataclasses
+import math
+
+import numpy as np
+
+from segdmp import quaternion
+from segdmp.dmp import ForceCoupling
+from segdmp.sim._cell import Cell
+from segdmp.sim._controllers import (
+    WINDOW_LEAD_S,
+    ForceControlled,
+    ReferenceTrajectory,
+    TrajectoryTracker,
+    filter_factor,
+    register_controller,
+)
+from segdmp.sim._episode import Command, Observation
+from segdmp.sim._robot import CONTROL_HZ
+
+__all__ = [
+    "StallDetector",
+    "SpiralSearch",
+    "TiltSearch",
+    "spiral_offsets",
+    "spiral_search",
+    "tilt_search",
+]
+
+
+@dataclasses.dataclass
+class StallDetector:
+    """Says when an insertion has stalled: pushing, the reference going on, the part not.
+
+    :meth:`update` is fed one tick at a time; it fires when, over the last ``dwell_s``,
+
+    - the push along the hole axis stayed above ``force_N`` (contact, not free space),
+    - the part's depth advanced less than ``progress_m`` (no progress), and
+    - the reference's depth advanced at least ``reference_lead_m`` (the plan expected progress;
+      a part pressed home at the seat, where the reference stands, is not a stall).
+
+    Parameters
+    ----------
+    force_N : float
+        Push threshold, N (default 5 N: above the sensor's noise and the USB detent's 3 N).
+    progress_m : float
+        Depth progress below which the part counts as stopped, m (default 0.2 mm).
+    dwell_s : float
+        How long the three conditions must hold, s (default 0.25 s; the reference of a replay
+        goes about 1.5 mm deeper meanwhile, and the push grows by about 10 N).
+    reference_lead_m : float
+        Depth the reference must advance over the dwell, m (default 0.5 mm).
+    """
+
+    force_N: float = 5.0
+    progress_m: float = 0.0002
+    dwell_s: float = 0.25
+    reference_lead_m: float = 0.0005
+
+    def __post_init__(self) -> None:
+        for name in ("force_N", "progress_m", "dwell_s", "reference_lead_m"):
+            value = getattr(self, name)
+            if not np.isfinite(value) or value <= 0:
+                raise ValueError(f"StallDetector.{name} must be finite and > 0, got {value}")
+        self._window: collections.deque = collections.deque()
+
+    def reset(self) -> None:
+        self._window.clear()
+
+    def update(self, t_s: float, push_N: float, depth_m: float, reference_depth_m: float) -> bool:
+        """One tick: the time (s), the push along the axis (N, positive into the hole), the
+        part's and the reference's depth along the axis (m). True when stalled."""
+        if not push_N > self.force_N:
+            self._window.clear()
+            return False
+        window = self._window
+        window.append((float(t_s), float(depth_m), float(reference_depth_m)))
+        # keep exactly one sample at or before the dwell's start
+        while len(window) > 1 and window[1][0] <= t_s - self.dwell_s + 1e-9:
+            window.popleft()
+        t0, depth0, reference0 = window[0]
+        if t_s - t0 < self.dwell_s - 1e-9:
+            return False
+        return (
+            depth_m - depth0 < self.progress_m
+            and reference_depth_m - reference0 >= self.reference_lead_m
+        )
+
+
+def spiral_offsets(
+    pitch_m: float, speed_m_per_s: float, max_radius_m: float, rate_hz: float = CONTROL_HZ
+) -> np.ndarray:
+    """The per-tick waypoints of an Archimedean spiral from its centre out to ``max_radius_m``.
+
+    ``r = p theta / (2 pi)``: the radius grows by the pitch ``p`` every turn, so no point of the
+    disc is farther than ``p / 2`` from the path. The path is walked at a constant speed ``v``
+    along its arc: ``ds / dtheta = sqrt(r^2 + (p / 2 pi)^2)``, so each tick advances
+    ``dtheta = v T / sqrt(r^2 + (p / 2 pi)^2)`` with ``T = 1 / rate_hz``.
+
+    Parameters
+    ----------
+    pitch_m : float
+        ``p``, the radial distance between turns, m.
+    speed_m_per_s : float
+        ``v``, the speed along the path, m/s.
+    max_radius_m : float
+        The last waypoint is the first at or beyond this radius, clipped to it, m.
+    rate_hz : float
+        Waypoints per second (the 125 Hz control rate by default).
+
+    Returns
+    -------
+    (N, 2) array
+        Offsets in the plane of the hole, m; the first is ``(0, 0)``.
+    """
+    for name, value in (
+        ("pitch_m", pitch_m),
+        ("speed_m_per_s", speed_m_per_s),
+        ("max_radius_m", max_radius_m),
+        ("rate_hz", rate_hz),
+    ):
+        if not np.isfinite(value) or value <= 0:
+            raise ValueError(f"{name} must be finite and > 0, got {value}")
+    b = pitch_m / (2.0 * math.pi)
+    step = speed_m_per_s / rate_hz
+    if step > pitch_m:
+        raise ValueError(
+            f"a step of {step:g} m per tick is longer than the pitch {pitch_m:g} m: slow down"
+        )
+    theta_max = max_radius_m / b
+    thetas = [0.0]
+    theta = 0.0
+    while theta < theta_max:
+        # second-order step: the slope at the midpoint keeps the arc length per tick at v T
+        half = theta + 0.5 * step / math.hypot(b * theta, b)
+        theta = min(theta + step / math.hypot(b * half, b), theta_max)
+        thetas.append(theta)
+    theta_arr = np.asarray(thetas)
+    r = b * theta_arr
+    return np.column_stack([r * np.cos(theta_arr), r * np.sin(theta_arr)])
+
+
+class _InsertionSearch:
+    """The shared machinery: stall detection, holding the reference, regulating the push,
+    detecting the drop, resuming, giving up. A subclass gives the search's motion."""
+
+    name = "search"
+
+    PRESS_GAIN_M_PER_NS = 5e-4
+    """Integral gain of the push regulation, m/(N s): against the cell's 7 kN/m from the
+    setpoint to the contact force (arm and eq. 13 in series) it settles in about 0.3 s, slow
+    beside the wrench filter's 0.08 s."""
+    LIFT_S = 1.0
+    """How long a search that gave up takes to lift the part, and then holds it, s."""
+
+    def __init__(
+        self,
+        reference: ReferenceTrajectory,
+        coupling: ForceCoupling | None = None,
+        centre_in_tool_m=None,
+        cutoff_hz: float | None = None,
+        detector: StallDetector | None = None,
+        press_force_N: float = 8.0,
+        drop_m: float = 0.001,
+        max_duration_s: float = 20.0,
+        lift_m: float = 0.002,
+    ) -> None:
+        if reference.insertion_window_s is None:
+            raise ValueError(f"{self.name}: the reference has no insertion window to search in")
+        for label, value in (
+            ("press_force_N", press_force_N),
+            ("drop_m", drop_m),
+            ("max_duration_s", max_duration_s),
+            ("lift_m", lift_m),
+        ):
+            if not np.isfinite(value) or value <= 0:
+                raise ValueError(f"{self.name}: {label} must be finite and > 0, got {value}")
+        start, end = reference.insertion_window_s
+        self.coupling = (ForceCoupling() if coupling is None else coupling).within(
+            start - WINDOW_LEAD_S, end
+        )
+        self.reference = reference
+        self.tracker = TrajectoryTracker(reference)
+        self._centre_given = None if centre_in_tool_m is None else np.asarray(centre_in_tool_m)
+        self.cutoff_hz = cutoff_hz
+        self.detector = StallDetector() if detector is None else detector
+        self.press_force_N = float(press_force_N)
+        self.drop_m = float(drop_m)
+        self.max_duration_s = float(max_duration_s)
+        self.lift_m = float(lift_m)
+        self._alpha = filter_factor(ForceControlled.CUTOFF_HZ if cutoff_hz is None else cutoff_hz)
+        self.inner: ForceControlled | None = None
+        self._reset_state()
+
+    def _reset_state(self) -> None:
+        self.state = "tracking"  # tracking -> searching -> found | gave_up
+        self.search_start_s: float | None = None
+        self.search_end_s: float | None = None
+        self._push_N = 0.0
+        self._press_m = 0.0
+        self._axis = np.array([0.0, 0.0, -1.0])
+        self._plane = np.eye(3)[:, :2]
+        self._depth0 = 0.0
+        self._shift = np.zeros(3)
+        self._turn = np.eye(3)
+        self._lift_ticks = 0
+        self._ticks = 0
+        self.detector.reset()
+
+    # -- the Controller protocol ----------------------------------------------------------------
+    def reset(self, cell: Cell) -> np.ndarray:
+        from segdmp.sim._execute import compliance_centre_in_tool
+
+        centre = self._centre_given
+        if centre is None:
+            centre = compliance_centre_in_tool(cell.config.task)
+        self.centre_in_tool_m = np.asarray(centre, dtype=np.float64)
+        self.inner = ForceControlled(self.tracker, self.coupling, centre, self.cutoff_hz)
+        self._reset_state()
+        return self.inner.reset(cell)
+
+    def done(self) -> bool:
+        if self.state == "gave_up":
+            return self._lift_ticks >= 2 * int(self.LIFT_S * CONTROL_HZ)
+        return self.tracker.done()
+
+    def scheduled_gripper(self) -> bool | None:
+        return None if self.state == "gave_up" else self.tracker.scheduled_gripper()
+
+    def episode_notes(self) -> dict:
+        """What the search did: ``state`` (``tracking``: never stalled, ``searching``: still
+        at it when the episode ended, ``found``, ``gave_up``), when it started and ended on the
+        episode's clock (s), and its offset when it ended (m, rad)."""
+        return {
+            "search": self.name,
+            "state": self.state,
+            "search_start_s": self.search_start_s,
+            "search_end_s": self.search_end_s,
+            "shift_m": [float(v) for v in self._shift],
+            "tilt_rad": float(math.acos(max(-1.0, min(1.0, self._turn[2, 2])))),
+        }
+
+    def act(self, observation: Observation) -> Command:
+        self._ticks += 1
+        self.tracker.held = self.state in ("searching", "gave_up")
+        command = self.inner.act(observation)
+        axis = command.rotation[:, 2] if self.state == "tracking" else self._axis
+        force_base = observation.rotation @ np.asarray(observation.force_N, dtype=np.float64)
+        self._push_N += self._alpha * (-float(force_base @ axis) - self._push_N)
+        depth = float(observation.position_m @ axis)
+        t_s = observation.t_s
+
+        if self.state == "tracking":
+            active = self.coupling.active(self.tracker.trajectory_time_s)
+            reference_depth = float(command.position_m @ axis)
+            if active and self.detector.update(t_s, self._push_N, depth, reference_depth):
+                self._start(observation, command, t_s, depth)
+        elif self.state == "searching":
+            # regulate the push: the held reference is deeper than the part
+            self._press_m += (
+                self.PRESS_GAIN_M_PER_NS * (self.press_force_N - self._push_N) / CONTROL_HZ
+            )
+            elapsed = t_s - self.search_start_s
+            if depth - self._depth0 >= self.drop_m:
+                self.state = "found"
+                self.search_end_s = t_s
+                self.tracker.held = False
+            else:
+                motion = self._motion(elapsed) if elapsed <= self.max_duration_s else None
+                if motion is None:
+                    self.state = "gave_up"
+                    self.search_end_s = t_s
+                else:
+                    self._shift, self._turn = motion
+        elif self.state == "found":
+            # the part is in: let go of the push regulation over the filter's time scale
+            self._press_m *= 1.0 - self._alpha
+        else:
+            ticks = int(self.LIFT_S * CONTROL_HZ)
+            self._lift_ticks += 1
+            lift = min(self._lift_ticks / ticks, 1.0)
+            return self._apply(command, self._press_m - lift * (self.lift_m + self._press_m))
+        if self.state == "tracking":
+            return command
+        return self._apply(command, self._press_m)
+
+    # -- the search -----------------------------------------------------------------------------
+    def _start(self, observation: Observation, command: Command, t_s: float, depth: float):
+        self.state = "searching"
+        self.search_start_s = t_s
+        self._axis = command.rotation[:, 2].copy()
+        self._plane = command.rotation[:, :2].copy()
+        self._depth0 = depth
+        self._press_m = 0.0
+        self.tracker.held = True
+
+    def _motion(self, elapsed_s: float) -> tuple[np.ndarray, np.ndarray] | None:
+        """The search's (base-frame shift m, turn about the compliance centre) at
+        ``elapsed_s`` into it, or None when it is exhausted."""
+        raise NotImplementedError
+
+    def _apply(self, command: Command, press_m: float) -> Command:
+        centre = command.rotation @ self.centre_in_tool_m
+        turned = self._turn @ command.rotation
+        position = (
+            command.position_m
+            + self._shift
+            + press_m * self._axis
+            + (centre - self._turn @ centre)
+        )
+        return dataclasses.replace(command, position_m=position, rotation=turned)
+
+
+class SpiralSearch(_InsertionSearch):
+    """Force-controlled insertion that searches along a spiral when the insertion stalls.
+
+    Until a :class:`StallDetector` fires this is :class:`~segdmp.sim.ForceControlled` (eqs.
+    13-14 around the tracker, compliance centre at the part's leading point). On a stall the
+    reference is held; the push along the hole axis is regulated to ``press_force_N`` (an
+    integral on the filtered push, on top of eq. 13) and the part is moved along an
+    Archimedean spiral in the plane of the hole (:func:`spiral_offsets`),
+
+    ``r = p theta / (2 pi)``, walked at ``v = speed_m_per_s`` along its arc
+    (``dtheta / dt = v / sqrt(r^2 + (p / 2 pi)^2)``),
+
+    until the part drops ``drop_m`` deeper than at the stall; the spiral's offset is kept and
+    the reference resumes to the seat. Past ``max_radius_m`` or ``max_duration_s`` it gives up
+    (lifts the part ``lift_m`` and ends the episode).
+
+    Parameters
+    ----------
+    reference : ReferenceTrajectory
+        With an insertion window.
+    coupling, centre_in_tool_m, cutoff_hz
+        As :func:`segdmp.sim.force_controlled`; the centre defaults to the task's
+        :func:`segdmp.sim.compliance_centre_in_tool` (taken from the cell at ``reset``).
+    pitch_m : float or None
+        ``p``, m. None: 0.8 of the fit's capture width ``clearance_m + chamfer_m`` (0.36 mm
+        for the USB plug, 0.56 mm for the pipe): a part whose tip comes within the chamfer of
+        the bore slides in, and a pitch under the capture width leaves no gap between turns
+        for the hole to hide in (the brief margin covers the force loop's drag on the path).
+    speed_m_per_s : float
+        ``v``, m/s (default 4 mm/s: the spiral out to a 1.5 mm error takes about 5 s at the
+        USB pitch, and friction at the 8 N push drags the part less than half a pitch behind).
+    max_radius_m : float
+        The search's reach, m (default 3 mm).
+    detector, press_force_N, drop_m, max_duration_s, lift_m
+        The stall detector; the push during the search (N, default 8 N); the depth progress
+        that counts as found (m, default 1 mm, over the 0.3-0.5 mm chamfers and the part's
+        springing back when it leaves the rim); the search's time limit (s, default 20 s);
+        how far a search that gave up lifts the part (m, default 2 mm).
+    """
+
+    name = "spiral-search"
+
+    def __init__(
+        self,
+        reference: ReferenceTrajectory,
+        coupling: ForceCoupling | None = None,
+        centre_in_tool_m=None,
+        cutoff_hz: float | None = None,
+        *,
+        pitch_m: float | None = None,
+        speed_m_per_s: float = 0.004,
+        max_radius_m: float = 0.003,
+        detector: StallDetector | None = None,
+        press_force_N: float = 8.0,
+        drop_m: float = 0.001,
+        max_duration_s: float = 20.0,
+        lift_m: float = 0.002,
+    ) -> None:
+        super().__init__(
+            reference,
+            coupling,
+            centre_in_tool_m,
+            cutoff_hz,
+            detector,
+            press_force_N,
+            drop_m,
+            max_duration_s,
+            lift_m,
+        )
+        self.pitch_m = pitch_m
+        self.speed_m_per_s = float(speed_m_per_s)
+        self.max_radius_m = float(max_radius_m)
+        # checked now, so a bad pitch fails at construction rather than in the episode
+        if pitch_m is not None:
+            spiral_offsets(pitch_m, speed_m_per_s, max_radius_m)
+        self._pitch_used_m = None if pitch_m is None else float(pitch_m)
+        self._waypoints = None
+
+    def reset(self, cell: Cell) -> np.ndarray:
+        q = super().reset(cell)
+        pitch = self.pitch_m
+        if pitch is None:
+            piece = cell.piece
+            pitch = 0.8 * (piece.clearance_m + piece.chamfer_m)
+        self._pitch_used_m = float(pitch)
+        self._waypoints = spiral_offsets(pitch, self.speed_m_per_s, self.max_radius_m)
+        return q
+
+    def episode_notes(self) -> dict:
+        notes = super().episode_notes()
+        notes["pitch_m"] = self._pitch_used_m
+        return notes
+
+    def _motion(self, elapsed_s: float):
+        k = int(round(elapsed_s * CONTROL_HZ))
+        if k >= len(self._waypoints):
+            return None
+        return self._plane @ self._waypoints[k], np.eye(3)
+
+
+class TiltSearch(_InsertionSearch):
+    """Force-controlled insertion that rocks the part about its tip when the insertion stalls.
+
+    As :class:`SpiralSearch` (stall detection, held reference, push regulated to
+    ``press_force_N``, drop, resume, give up), but the search turns the part about the two
+    horizontal axes through the compliance centre, ``u`` and ``w`` (the tool's x and y at the
+    stall), a cone of decaying amplitude: the turn is ``exp(a_x u + a_y w)`` with
+
+    ``a_x(t) = A(t) sin(2 pi f t)``, ``a_y(t) = A(t) cos(2 pi f t)``,
+    ``A(t) = A0 min(f t, 1) exp(-t / tau)``
+
+    (the amplitude ramps in over the first period, so the turn starts from zero). It gives up
+    when ``A`` has decayed below ``min_fraction A0`` or after ``max_duration_s``. A part that
+    meets the bore tilted or with one edge on the rim rocks onto the chamfer and drops in; the
+    turn is kept as it was at the drop while the reference resumes.
+
+    Parameters
+    ----------
+    reference, coupling, centre_in_tool_m, cutoff_hz, detector, press_force_N, drop_m,
+    max_duration_s, lift_m
+        As :class:`SpiralSearch`.
+    amplitude_rad : float
+        ``A0``, rad (default 2 degrees: the tip of the USB block's 12 mm plug face moves its
+        edges 0.2 mm, within the 0.3 mm chamfer, so the rocking itself does not lift the part).
+    frequency_hz : float
+        ``f``, Hz (default 1 Hz, well under the wrench filter's 2 Hz, so eq. 14 follows it).
+    decay_s : float
+        ``tau``, s (default 4 s).
+    min_fraction : float
+        Give up when ``A < min_fraction A0`` (default 0.1: after about 9 s).
+    """
+
+    name = "tilt-search"
+
+    def __init__(
+        self,
+        reference: ReferenceTrajectory,
+        coupling: ForceCoupling | None = None,
+        centre_in_tool_m=None,
+        cutoff_hz: float | None = None,
+        *,
+        amplitude_rad: float = math.radians(2.0),
+        frequency_hz: float = 1.0,
+        decay_s: float = 4.0,
+        min_fraction: float = 0.1,
+        detector: StallDetector | None = None,
+        press_force_N: float = 8.0,
+        drop_m: float = 0.001,
+        max_duration_s: float = 20.0,
+        lift_m: float = 0.002,
+    ) -> None:
+        super().__init__(
+            reference,
+            coupling,
+            centre_in_tool_m,
+            cutoff_hz,
+            detector,
+            press_force_N,
+            drop_m,
+            max_duration_s,
+            lift_m,
+        )
+        for label, value in (
+            ("amplitude_rad", amplitude_rad),
+            ("frequency_hz", frequency_hz),
+            ("decay_s", decay_s),
+        ):
+            if not np.isfinite(value) or value <= 0:
+                raise ValueError(f"{self.name}: {label} must be finite and > 0, got {value}")
+        if not 0.0 < min_fraction < 1.0:
+            raise ValueError(f"{self.name}: min_fraction must be in (0, 1), got {min_fraction}")
+        if amplitude_rad > math.radians(10.0):
+            raise ValueError(f"{self.name}: amplitude_rad over 10 degrees, got {amplitude_rad}")
+        self.amplitude_rad = float(amplitude_rad)
+        self.frequency_hz = float(frequency_hz)
+        self.decay_s = float(decay_s)
+        self.min_fraction = float(min_fraction)
+
+    def tilt_angles_rad(self, elapsed_s: float) -> tuple[float, float, float]:
+        """``(a_x, a_y, A)`` at ``elapsed_s`` into the search, rad."""
+        t = max(float(elapsed_s), 0.0)
+        amplitude = (
+            self.amplitude_rad * min(self.frequency_hz * t, 1.0) * math.exp(-t / self.decay_s)
+        )
+        phase = 2.0 * math.pi * self.frequency_hz * t
+        return amplitude * math.sin(phase), amplitude * math.cos(phase), amplitude
+
+    def _motion(self, elapsed_s: float):
+        a_x, a_y, amplitude = self.tilt_angles_rad(elapsed_s)
+        ramped = self.frequency_hz * elapsed_s >= 1.0
+        if ramped and amplitude < self.min_fraction * self.amplitude_rad:
+            return None
+        axis = self._plane @ np.array([a_x, a_y])
+        return np.zeros(3), quaternion.to_matrix(quaternion.exp(axis))
+
+
+def spiral_search(reference: ReferenceTrajectory, **options) -> SpiralSearch:
+    """The factory of :class:`SpiralSearch` (``segdmp replay --controller spiral-search``);
+    ``options`` go to its constructor, e.g. ``functools.partial(sim.spiral_search,
+    pitch_m=3e-4)``."""
+    return SpiralSearch(reference, **options)
+
+
+def tilt_search(reference: ReferenceTrajectory, **options) -> TiltSearch:
+    """The factory of :class:`TiltSearch` (``segdmp replay --controller tilt-search``)."""
+    return TiltSearch(reference, **options)
+
+
+register_controller("spiral-search", spiral_search)
+register_controller("tilt-search", tilt_search)

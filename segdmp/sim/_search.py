@@ -61,18 +61,25 @@ class StallDetector:
     Parameters
     ----------
     force_N : float
-        Push threshold, N (default 5 N: above the sensor's noise and the USB detent's 3 N).
+        Push threshold, N (default 20 N). The force controller gets its chance first: while
+        the part slides down the chamfer towards the bore it lags the reference, and the push
+        grows with the lag (about 7 kN/m: arm and eq. 13 in series), so 20 N is a part about
+        3 mm behind. The replay of USB seed 0 with the goal 1.3 mm sideways drops in at 20 N;
+        at 1.5 mm it stays on the rim and the push climbs on to the 60 N force limit.
     progress_m : float
-        Depth progress below which the part counts as stopped, m (default 0.2 mm).
+        Depth progress below which the part counts as stopped, m (default 0.5 mm). A part
+        pressed on the rim still creeps about 1 mm/s deeper as the push grows (the contact and
+        the grasp give); a part that finds the bore drops millimetres in a tenth of a second.
     dwell_s : float
-        How long the three conditions must hold, s (default 0.25 s; the reference of a replay
-        goes about 1.5 mm deeper meanwhile, and the push grows by about 10 N).
+        How long the three conditions must hold, s (default 0.25 s, about 10 N more push at
+        the rate a stalled replay builds it).
     reference_lead_m : float
-        Depth the reference must advance over the dwell, m (default 0.5 mm).
+        Depth the reference must advance over the dwell, m (default 0.5 mm; a replay's
+        insertion runs at about 6 mm/s).
     """
 
-    force_N: float = 5.0
-    progress_m: float = 0.0002
+    force_N: float = 20.0
+    progress_m: float = 0.0005
     dwell_s: float = 0.25
     reference_lead_m: float = 0.0005
 
@@ -113,8 +120,9 @@ def spiral_offsets(
 
     ``r = p theta / (2 pi)``: the radius grows by the pitch ``p`` every turn, so no point of the
     disc is farther than ``p / 2`` from the path. The path is walked at a constant speed ``v``
-    along its arc: ``ds / dtheta = sqrt(r^2 + (p / 2 pi)^2)``, so each tick advances
-    ``dtheta = v T / sqrt(r^2 + (p / 2 pi)^2)`` with ``T = 1 / rate_hz``.
+    along its arc: with ``b = p / (2 pi)``, ``s(theta) = b / 2 (theta sqrt(1 + theta^2) +
+    asinh theta)``, and waypoint ``k`` is at ``s = k v T`` (``T = 1 / rate_hz``), so
+    ``dtheta / dt = v / sqrt(r^2 + b^2)``.
 
     Parameters
     ----------
@@ -147,14 +155,17 @@ def spiral_offsets(
             f"a step of {step:g} m per tick is longer than the pitch {pitch_m:g} m: slow down"
         )
     theta_max = max_radius_m / b
-    thetas = [0.0]
-    theta = 0.0
-    while theta < theta_max:
-        # second-order step: the slope at the midpoint keeps the arc length per tick at v T
-        half = theta + 0.5 * step / math.hypot(b * theta, b)
-        theta = min(theta + step / math.hypot(b * half, b), theta_max)
-        thetas.append(theta)
-    theta_arr = np.asarray(thetas)
+    # s(theta) = b / 2 (theta sqrt(1 + theta^2) + asinh theta) inverted by Newton's method, so
+    # each tick covers exactly v T of the arc, also near the centre where the spiral curls
+    s_max = 0.5 * b * (theta_max * math.sqrt(1.0 + theta_max**2) + math.asinh(theta_max))
+    targets = np.append(np.arange(0.0, s_max, step), s_max)
+    theta_arr = np.sqrt(2.0 * targets / b)
+    for _ in range(50):
+        arc = 0.5 * b * (theta_arr * np.sqrt(1.0 + theta_arr**2) + np.arcsinh(theta_arr))
+        change = (arc - targets) / (b * np.sqrt(1.0 + theta_arr**2))
+        theta_arr = np.clip(theta_arr - change, 0.0, theta_max)
+        if np.max(np.abs(change)) < 1e-12:
+            break
     r = b * theta_arr
     return np.column_stack([r * np.cos(theta_arr), r * np.sin(theta_arr)])
 
@@ -322,10 +333,7 @@ class _InsertionSearch:
         centre = command.rotation @ self.centre_in_tool_m
         turned = self._turn @ command.rotation
         position = (
-            command.position_m
-            + self._shift
-            + press_m * self._axis
-            + (centre - self._turn @ centre)
+            command.position_m + self._shift + press_m * self._axis + (centre - self._turn @ centre)
         )
         return dataclasses.replace(command, position_m=position, rotation=turned)
 

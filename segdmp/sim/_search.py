@@ -7,9 +7,14 @@ says the insertion has stalled: in the insertion window the part presses along t
 the reference goes on deeper and the part does not. Then the reference is held, the push along
 the axis is regulated to ``press_force_N`` and the search moves the part until it drops (depth
 progress of ``drop_m``); the search's last offset is kept and the reference resumes down to the
-seat. A search that runs out of radius, amplitude or time lifts the part ``lift_m`` off the rim
-and ends the episode holding it (``stuck_on_rim``, the controller's notes say
+seat (one search an episode: a part that sticks again further down is left to eq. 13). A search
+that runs out of radius, amplitude or time lifts the part ``lift_m`` off the rim and ends the
+episode holding it (``stuck_on_rim``; the recording's ``metadata["controller_notes"]`` say
 ``"gave_up"``) rather than pressing on.
+
+The push regulation is an integral on top of eq. 13: ``d <- d + k_I (F_press - F_axis) T``
+shifts the held reference along the axis, with ``F_axis`` the push filtered as eq. 13's wrench
+and ``k_I`` = :attr:`SpiralSearch.PRESS_GAIN_M_PER_NS`.
 
 The hole axis is the reference's tool z at the stall (tool z points down, base -z, in this
 cell); depth is the TCP position along it.
@@ -220,6 +225,9 @@ class _InsertionSearch:
         self.lift_m = float(lift_m)
         self._alpha = filter_factor(ForceControlled.CUTOFF_HZ if cutoff_hz is None else cutoff_hz)
         self.inner: ForceControlled | None = None
+        if self._centre_given is not None:
+            # checks the centre now; reset builds it again with the same centre
+            self.inner = ForceControlled(self.tracker, self.coupling, self._centre_given, cutoff_hz)
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -284,7 +292,7 @@ class _InsertionSearch:
             active = self.coupling.active(self.tracker.trajectory_time_s)
             reference_depth = float(command.position_m @ axis)
             if active and self.detector.update(t_s, self._push_N, depth, reference_depth):
-                self._start(observation, command, t_s, depth)
+                self._start(command, t_s, depth)
         elif self.state == "searching":
             # regulate the push: the held reference is deeper than the part
             self._press_m += (
@@ -315,7 +323,7 @@ class _InsertionSearch:
         return self._apply(command, self._press_m)
 
     # -- the search -----------------------------------------------------------------------------
-    def _start(self, observation: Observation, command: Command, t_s: float, depth: float):
+    def _start(self, command: Command, t_s: float, depth: float) -> None:
         self.state = "searching"
         self.search_start_s = t_s
         self._axis = command.rotation[:, 2].copy()

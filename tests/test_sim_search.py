@@ -220,12 +220,12 @@ def test_the_spiral_search_seats_the_plug_where_the_force_controlled_replay_fail
     assert 0.5 * OFFSET_M[1] <= np.hypot(*notes["shift_m"][:2]) <= 2 * OFFSET_M[1]
     assert searched.recording.metadata["controller"] == "spiral-search"
     # the spiral's motion is what finds the hole: one crawling out at 10 um/s does not, gives up
-    # within its time limit, lifts the part off the rim and ends holding it
+    # within its time limit, lifts the part clear of the rim and ends holding it
     crawl = functools.partial(sim.spiral_search, speed_m_per_s=1e-5, max_duration_s=10.0)
     stalled = sim.replay(usb_demo, goal_offset_m=OFFSET_M, controller=crawl)
     notes = _notes(stalled)
     assert notes["state"] == "gave_up" and notes["search_end_s"] - notes["search_start_s"] <= 10.1
-    assert stalled.failure == "stuck_on_rim" and stalled.final_depth_m < 0.0
+    assert stalled.failure == "stuck_on_rim" and stalled.final_depth_m < -0.0005
     assert stalled.peak_force_N <= sim.PART_FORCE_LIMIT_N
 
 
@@ -237,5 +237,5 @@ def test_the_tilt_search_leaves_a_good_replay_alone_and_gives_up_cleanly(usb_dem
     off = sim.replay(usb_demo, goal_offset_m=OFFSET_M, controller="tilt-search")
     notes = _notes(off)
     assert notes["state"] == "gave_up" and notes["search_start_s"] is not None
-    assert off.failure == "stuck_on_rim" and off.final_depth_m < 0.0
+    assert off.failure == "stuck_on_rim" and off.final_depth_m < -0.0005
     assert off.peak_force_N <= sim.PART_FORCE_LIMIT_N

@@ -186,7 +186,9 @@ class _InsertionSearch:
     setpoint to the contact force (arm and eq. 13 in series) it settles in about 0.3 s, slow
     beside the wrench filter's 0.08 s."""
     LIFT_S = 1.0
-    """How long a search that gave up takes to lift the part, and then holds it, s."""
+    """A search that gave up lifts the part at ``lift_m / LIFT_S`` until it is ``lift_m`` above
+    where it stalled (measured), holds it there for ``LIFT_S`` and ends the episode (at the
+    latest ``4 LIFT_S`` after giving up)."""
 
     def __init__(
         self,
@@ -242,7 +244,7 @@ class _InsertionSearch:
         self._shift = np.zeros(3)
         self._turn = np.eye(3)
         self._lift_ticks = 0
-        self._ticks = 0
+        self._lifted_ticks = 0
         self.detector.reset()
 
     # -- the Controller protocol ----------------------------------------------------------------
@@ -259,7 +261,8 @@ class _InsertionSearch:
 
     def done(self) -> bool:
         if self.state == "gave_up":
-            return self._lift_ticks >= 2 * int(self.LIFT_S * CONTROL_HZ)
+            ticks = int(self.LIFT_S * CONTROL_HZ)
+            return self._lifted_ticks >= ticks or self._lift_ticks >= 4 * ticks
         return self.tracker.done()
 
     def scheduled_gripper(self) -> bool | None:
@@ -279,7 +282,6 @@ class _InsertionSearch:
         }
 
     def act(self, observation: Observation) -> Command:
-        self._ticks += 1
         self.tracker.held = self.state in ("searching", "gave_up")
         command = self.inner.act(observation)
         axis = command.rotation[:, 2] if self.state == "tracking" else self._axis
@@ -314,10 +316,12 @@ class _InsertionSearch:
             # the part is in: let go of the push regulation over the filter's time scale
             self._press_m *= 1.0 - self._alpha
         else:
-            ticks = int(self.LIFT_S * CONTROL_HZ)
+            # by the measured depth: the held reference is millimetres below the rim
             self._lift_ticks += 1
-            lift = min(self._lift_ticks / ticks, 1.0)
-            return self._apply(command, self._press_m - lift * (self.lift_m + self._press_m))
+            if depth > self._depth0 - self.lift_m:
+                self._press_m -= self.lift_m / (self.LIFT_S * CONTROL_HZ)
+            else:
+                self._lifted_ticks += 1
         if self.state == "tracking":
             return command
         return self._apply(command, self._press_m)
@@ -375,8 +379,9 @@ class SpiralSearch(_InsertionSearch):
         the bore slides in, and a pitch under the capture width leaves no gap between turns
         for the hole to hide in (the brief margin covers the force loop's drag on the path).
     speed_m_per_s : float
-        ``v``, m/s (default 4 mm/s: the spiral out to a 1.5 mm error takes about 5 s at the
-        USB pitch, and friction at the 8 N push drags the part less than half a pitch behind).
+        ``v``, m/s (default 4 mm/s: the spiral out to a 1.5 mm error, ``pi r^2 / p`` = 20 mm
+        of path at the USB pitch, takes about 5 s; a step is 32 um a tick, a tenth of the
+        pitch).
     max_radius_m : float
         The search's reach, m (default 3 mm).
     detector, press_force_N, drop_m, max_duration_s, lift_m
@@ -468,10 +473,11 @@ class TiltSearch(_InsertionSearch):
     max_duration_s, lift_m
         As :class:`SpiralSearch`.
     amplitude_rad : float
-        ``A0``, rad (default 2 degrees: the tip of the USB block's 12 mm plug face moves its
-        edges 0.2 mm, within the 0.3 mm chamfer, so the rocking itself does not lift the part).
+        ``A0``, rad (default 2 degrees: turned about the centre of the USB plug's 12 mm face,
+        its ends rise and fall 6 mm sin 2 deg = 0.2 mm, less than the 0.3 mm chamfer).
     frequency_hz : float
-        ``f``, Hz (default 1 Hz, well under the wrench filter's 2 Hz, so eq. 14 follows it).
+        ``f``, Hz (default 1 Hz, under the wrench filter's 2 Hz cutoff, so eq. 14 sees the
+        torques the rocking raises with little lag).
     decay_s : float
         ``tau``, s (default 4 s).
     min_fraction : float

@@ -178,6 +178,10 @@ def test_the_tilt_starts_at_zero_stays_within_its_amplitude_and_decays():
 def test_a_search_needs_an_insertion_window():
     with pytest.raises(ValueError, match="insertion window"):
         sim.SpiralSearch(_reference(window=None))
+    # the registered factories track such a reference by position, as force control does
+    for factory in (sim.spiral_search, sim.tilt_search):
+        assert type(factory(_reference(window=None))) is sim.TrajectoryTracker
+        assert isinstance(factory(_reference()), (sim.SpiralSearch, sim.TiltSearch))
     with pytest.raises(ValueError, match="amplitude_rad"):
         sim.TiltSearch(_reference(), amplitude_rad=math.radians(20.0))
 

@@ -548,15 +548,21 @@ class TiltSearch(_InsertionSearch):
         return np.zeros(3), quaternion.to_matrix(quaternion.exp(axis))
 
 
-def spiral_search(reference: ReferenceTrajectory, **options) -> SpiralSearch:
+def spiral_search(reference: ReferenceTrajectory, **options) -> SpiralSearch | TrajectoryTracker:
     """The factory of :class:`SpiralSearch` (``segdmp replay --controller spiral-search``);
     ``options`` go to its constructor, e.g. ``functools.partial(sim.spiral_search,
-    pitch_m=3e-4)``."""
+    pitch_m=3e-4)``. A reference without an insertion is tracked by position throughout, as
+    :func:`segdmp.sim.force_controlled` does."""
+    if reference.insertion_window_s is None:
+        return TrajectoryTracker(reference)
     return SpiralSearch(reference, **options)
 
 
-def tilt_search(reference: ReferenceTrajectory, **options) -> TiltSearch:
-    """The factory of :class:`TiltSearch` (``segdmp replay --controller tilt-search``)."""
+def tilt_search(reference: ReferenceTrajectory, **options) -> TiltSearch | TrajectoryTracker:
+    """The factory of :class:`TiltSearch` (``segdmp replay --controller tilt-search``), as
+    :func:`spiral_search`."""
+    if reference.insertion_window_s is None:
+        return TrajectoryTracker(reference)
     return TiltSearch(reference, **options)
 
 

@@ -192,6 +192,8 @@ class TrajectoryTracker:
     pose) and lets it settle for 0.2 s; then one pose per tick, the last one held for
     ``settle_s``. While ``held`` is True the clock stands: every tick repeats the current pose
     and no gripper event falls due (a search wrapper holds the reference while it searches).
+    ``target_position_m`` is the reference position of the last tick (before any wrapper
+    shifted it).
     """
 
     def __init__(self, reference: ReferenceTrajectory) -> None:
@@ -202,6 +204,7 @@ class TrajectoryTracker:
         self._press: bool | None = None
         self._press_tick = -1
         self.trajectory_time_s = float(reference.t_s[0])
+        self.target_position_m = reference.position_m[0]
         self.held = False
 
     def reset(self, cell: Cell) -> np.ndarray:
@@ -244,6 +247,7 @@ class TrajectoryTracker:
         press = self.scheduled_gripper()
         if not self.held:
             self._k += 1
+        self.target_position_m = ref.position_m[i]
         return Command(ref.position_m[i], ref.rotation[i], gripper_closed=press)
 
 

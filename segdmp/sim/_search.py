@@ -292,7 +292,8 @@ class _InsertionSearch:
 
         if self.state == "tracking":
             active = self.coupling.active(self.tracker.trajectory_time_s)
-            reference_depth = float(command.position_m @ axis)
+            # the reference itself, not eq. 13's setpoint, which backs off as the push grows
+            reference_depth = float(self.tracker.target_position_m @ axis)
             if active and self.detector.update(t_s, self._push_N, depth, reference_depth):
                 self._start(command, t_s, depth)
         elif self.state == "searching":

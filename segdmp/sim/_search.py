@@ -464,9 +464,10 @@ class TiltSearch(_InsertionSearch):
     ``A(t) = A0 min(f t, 1) exp(-t / tau)``
 
     (the amplitude ramps in over the first period, so the turn starts from zero). It gives up
-    when ``A`` has decayed below ``min_fraction A0`` or after ``max_duration_s``. A part that
-    meets the bore tilted or with one edge on the rim rocks onto the chamfer and drops in; the
-    turn is kept as it was at the drop while the reference resumes.
+    when ``A`` has decayed below ``min_fraction A0`` or after ``max_duration_s``. It is meant
+    for a part that meets the bore tilted, one edge on the rim: rocked, the edge comes off the
+    rim onto the chamfer. The turn is kept as it was at the drop while the reference resumes.
+    Rocking does not bridge a lateral error of a millimetre or more (the spiral does).
 
     Parameters
     ----------

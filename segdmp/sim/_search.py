@@ -551,7 +551,9 @@ class TiltSearch(_InsertionSearch):
 
 
 def spiral_search(reference: ReferenceTrajectory, **options) -> SpiralSearch | TrajectoryTracker:
-    """The factory of :class:`SpiralSearch` (``segdmp replay --controller spiral-search``);
+    """Force control in the insertion, a spiral search for the hole when it stalls.
+
+    The factory of :class:`SpiralSearch` (``segdmp replay --controller spiral-search``);
     ``options`` go to its constructor, e.g. ``functools.partial(sim.spiral_search,
     pitch_m=3e-4)``. A reference without an insertion is tracked by position throughout, as
     :func:`segdmp.sim.force_controlled` does."""
@@ -561,7 +563,9 @@ def spiral_search(reference: ReferenceTrajectory, **options) -> SpiralSearch | T
 
 
 def tilt_search(reference: ReferenceTrajectory, **options) -> TiltSearch | TrajectoryTracker:
-    """The factory of :class:`TiltSearch` (``segdmp replay --controller tilt-search``), as
+    """Force control in the insertion, rocking the part about its tip when it stalls.
+
+    The factory of :class:`TiltSearch` (``segdmp replay --controller tilt-search``), as
     :func:`spiral_search`."""
     if reference.insertion_window_s is None:
         return TrajectoryTracker(reference)

@@ -241,6 +241,9 @@ def _local_cluster(jobs: int):
                 threads_per_worker=1,
                 processes=True,
                 host="127.0.0.1",
+                # The scheduler serves HTTP even without a dashboard, on all interfaces at
+                # :8787 unless told otherwise.
+                dashboard_address="127.0.0.1:0",
                 scheduler_kwargs={"dashboard": False},
                 silence_logs=logging.ERROR,
             )

@@ -43,6 +43,21 @@ def test_in_process_and_on_two_workers_give_the_same_results():
     assert os.getpid() not in {pid for _, pid in spread.values()}  # worker processes
 
 
+def test_a_local_cluster_listens_on_127_0_0_1_only():
+    psutil = pytest.importorskip("psutil")
+    with WorkPool(jobs=2) as pool:
+        pool_processes = [psutil.Process(), *psutil.Process().children(recursive=True)]
+        listening = [
+            connection.laddr
+            for process in pool_processes
+            for connection in process.net_connections(kind="inet")
+            if connection.status == psutil.CONN_LISTEN
+        ]
+        assert pool.describe() == "a local Dask cluster of 2 worker processes"
+    assert listening, "the cluster listens on no port"
+    assert {address.ip for address in listening} == {"127.0.0.1"}, listening
+
+
 def test_a_failing_task_raises_in_the_client():
     with WorkPool(jobs=2) as pool, pytest.raises(ValueError, match="three is refused"):
         list(pool.map_unordered(_fails_on_three, [(k,) for k in range(8)]))

@@ -434,3 +434,18 @@ def test_a_demonstration_in_the_cell_both_methods_at_the_original_and_a_new_posi
     assert records["regular", "original"]["success"]
     assert records["segmented", "original"]["success"]
     assert 0.0 < records["segmented", "original"]["time_to_insert_s"] < 30.0
+
+
+def test_the_shipped_table_is_its_own_demonstrations_summarised():
+    # assets/results/table2.json: `segdmp experiment table2 --n 20 --jobs 2 --json` under the lock
+    from segdmp._paths import assets_dir
+
+    report = json.loads((assets_dir() / "results" / "table2.json").read_text())
+    assert report["format"] == "segdmp-table2-report/1"
+    assert report["n_demonstrations"] == 20 and report["seed"] == 0
+    assert set(report["provenance"]["packages"]) >= {"numpy", "pybullet", "torch"}
+    assert {d["task"] for d in report["demonstrations"]} == set(report["tasks"])
+    again = json.loads(json.dumps(summarize_table2(report["demonstrations"])))
+    assert again == report["summary"]
+    pooled = [row for row in report["summary"]["rows"] if row["task"] == "all"]
+    assert all(row["n"] == 100 for row in pooled), pooled

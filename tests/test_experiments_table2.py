@@ -6,6 +6,7 @@ per-demonstration executor as a parameter, and these tests give it a cheap fake.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 
@@ -342,6 +343,67 @@ def test_a_method_can_be_added_without_changing_the_loop(tmp_path, calls):
         assert {r["method"] for r in demos[0]["records"]} == {"regular", "segmented+search"}
 
 
+METHOD_CALLS: list[tuple[int, tuple[str, ...]]] = []
+
+
+def _per_method_executor(task, demo_seed, methods, n_kernels, force_control):
+    """As :func:`_fake_executor`, but each record depends only on its method and condition,
+    so that a method run alone gives the records it gives beside the others."""
+    METHOD_CALLS.append((demo_seed, tuple(m.name for m in methods)))
+    if demo_seed % 5 == 0:
+        return {"teaching": {"success": False, "failure": "jammed"}, "records": []}
+    records = [
+        _record(task, demo_seed, c, m.name, (demo_seed + len(m.name) + k) % 3 != 0, "jammed")
+        for m in methods
+        for k, c in enumerate(CONDITIONS)
+    ]
+    return {"teaching": {"success": True, "failure": None}, "records": records}
+
+
+def test_a_method_added_to_a_finished_run_is_the_only_work_done(tmp_path):
+    METHOD_CALLS.clear()
+    two = ["regular", "segmented"]
+    three = ["regular", "segmented", "segmented+search"]
+    run = functools.partial(run_table2, ["usb", "pipe"], 3, seed=3, executor=_per_method_executor)
+    run(methods=two, out_dir=tmp_path / "added")
+    taught = {seed for seed, _ in METHOD_CALLS if seed % 5 != 0}
+    METHOD_CALLS.clear()
+    added = run(methods=three, out_dir=tmp_path / "added")
+    # only the taught demonstrations run, and only the new method
+    assert sorted(METHOD_CALLS) == sorted((seed, ("segmented+search",)) for seed in taught)
+    METHOD_CALLS.clear()
+    at_once = run(methods=three, out_dir=tmp_path / "at-once")
+    assert added == at_once
+    for path in sorted((tmp_path / "at-once" / "demonstrations").iterdir()):
+        assert (tmp_path / "added" / "demonstrations" / path.name).read_bytes() == path.read_bytes()
+    # a finished run of all three is reused as it is; one of fewer methods is refused
+    METHOD_CALLS.clear()
+    assert run(methods=three, out_dir=tmp_path / "added") == at_once and METHOD_CALLS == []
+    with pytest.raises(Table2FileError, match="may lack methods this run adds, not hold others"):
+        run(methods=two, out_dir=tmp_path / "added")
+
+
+def test_a_teaching_that_changed_since_the_file_was_written_is_refused(tmp_path):
+    run = functools.partial(run_table2, ["usb"], 1, seed=4, out_dir=tmp_path)
+    (seed,) = demonstration_seeds(4, "usb", 1)
+    assert seed % 5 != 0  # taught by the fake executor
+
+    def failing(task, demo_seed, methods, n_kernels, force_control):
+        return {"teaching": {"success": False, "failure": "dropped"}, "records": []}
+
+    run(methods=["regular"], executor=_per_method_executor)
+    with pytest.raises(Table2FileError, match="usb-000.json: the teaching gave"):
+        run(methods=["regular", "segmented+search"], executor=failing)
+
+
+def test_the_search_method_executes_the_segmented_primitive_with_a_search():
+    from segdmp.experiments import execute_with_search
+    from segdmp.experiments._task_primitive import learn_segmented
+
+    method = METHODS["segmented+search"]
+    assert method.learn is learn_segmented and method.execute is execute_with_search
+
+
 # -- the command line ----------------------------------------------------------------------------
 @pytest.mark.parametrize(
     ("argv", "expected"),
@@ -410,6 +472,24 @@ def test_cli_prints_the_table_without_json(tmp_path, capsys, fake_run):
     assert "95 % Wilson" in out and "position+rotation" in out and "table2.json" in out
 
 
+def test_cli_adds_a_method_to_a_finished_table_and_refuses_an_unknown_one(
+    tmp_path, capsys, fake_run
+):
+    argv = ["experiment", "table2", "--tasks", "usb", "--n", "2", "--seed", "3"]
+    argv += ["--out", str(tmp_path), "--json", "--no-progress"]
+    assert main([*argv, "--methods", "regular", "segmented"]) == 0
+    assert json.loads(capsys.readouterr().out)["methods"] == ["regular", "segmented"]
+    assert main(argv) == 0  # the default adds segmented+search: a resume, not a refusal
+    report = json.loads(capsys.readouterr().out)
+    assert report["methods"] == ["regular", "segmented", "segmented+search"]
+    assert {r["method"] for d in report["demonstrations"] for r in d["records"]} == set(
+        report["methods"]
+    )
+    assert main([*argv, "--methods", "segmented", "magic"]) == 2
+    err = capsys.readouterr().err
+    assert "--methods: 'magic' is unknown" in err and "segmented+search" in err
+
+
 # -- one run in the cell -------------------------------------------------------------------------
 @pytest.mark.slow
 def test_a_demonstration_in_the_cell_both_methods_at_the_original_and_a_new_position():
@@ -434,6 +514,40 @@ def test_a_demonstration_in_the_cell_both_methods_at_the_original_and_a_new_posi
     assert records["regular", "original"]["success"]
     assert records["segmented", "original"]["success"]
     assert 0.0 < records["segmented", "original"]["time_to_insert_s"] < 30.0
+
+
+@pytest.mark.slow
+def test_the_search_rescues_a_segmented_primitive_that_meets_the_fixture_in_its_approach():
+    """USB, the first demonstrator of seed 0, its Table II goal (II) (-8.7, +6.2) mm away.
+
+    The moved insertion approach still converges sideways as it descends and meets the
+    fixture before the insertion phase, where the paper's execution is stiff: the cell stops
+    at the force limit. With force control from the approach on, the spiral search takes over
+    when the part stalls and finds the bore.
+    """
+    from segdmp import sim
+    from segdmp.experiments import execute_primitive, execute_with_search
+    from segdmp.experiments._task_primitive import learn_segmented
+    from segdmp.segment import segment_task
+
+    (seed,) = demonstration_seeds(0, "usb", 1)
+    (dx, dy), _ = draw_targets(seed)["position"]
+    offset_m = [dx / 1000.0, dy / 1000.0, 0.0]
+    assert math.hypot(dx, dy) > 10.0
+    demo = sim.teach("usb", seed=seed)
+    primitive = learn_segmented(demo, segment_task(demo), 50)
+    with pytest.raises(ValueError, match="force_control_from: 'retraction' is not a phase"):
+        execute_primitive(primitive, "usb", offset_m, force_control_from="retraction")
+    paper, _, _ = execute_primitive(primitive, "usb", offset_m, seed=seed)
+    assert paper.failure == "force_limit"
+    windows = primitive.generalized(offset_m).phase_windows_s()
+    assert paper.force_limit_time_s < windows["insertion"][0]  # in the approach, stiff
+    searched, _, _ = execute_with_search(primitive, "usb", offset_m, seed=seed)
+    notes = searched.recording.metadata["controller_notes"]
+    assert searched.success, (searched.failure, notes)
+    assert notes["search"] == "spiral-search" and notes["state"] == "found"
+    assert notes["search_start_s"] < windows["insertion"][0]
+    assert searched.peak_force_N < 60.0
 
 
 def test_the_shipped_table_is_its_own_demonstrations_summarised():

@@ -22,6 +22,8 @@ _MAX_OFFSET_MM = 50.0
 _MAX_YAW_DEG = 45.0
 _MAX_SEED = 2**31 - 1
 _MAX_DEMONSTRATIONS = 1000
+TABLE2_METHODS = ("regular", "segmented", "segmented+search")
+"""The methods ``segdmp experiment table2`` compares unless ``--methods`` says otherwise."""
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -113,8 +115,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     table2 = which.add_parser(
         "table2",
-        help="Table II: success rates of regular and segmented DMPs at the original goal, a "
-        "new position, a new position and yaw",
+        help="Table II: success rates of regular and segmented DMPs (and segmented with a "
+        "search) at the original goal, a new position, a new position and yaw",
     )
     table2.add_argument(
         "--tasks",
@@ -133,11 +135,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--seed", type=integer_in(0, _MAX_SEED, "--seed"), default=0, help="the master seed"
     )
     table2.add_argument(
+        "--methods",
+        nargs="+",
+        default=None,
+        metavar="METHOD",
+        help=f"methods to compare (default: {' '.join(TABLE2_METHODS)}); segmented+search "
+        "runs force control and a spiral search from the insertion approach on",
+    )
+    table2.add_argument(
         "--out",
         default=None,
         help="folder for table2.json and demonstrations/ (default build/table2); a rerun "
         "reuses the demonstration files there made with the same settings and rewrites "
-        "table2.json from them",
+        "table2.json from them; a method added to a finished run is the only work done",
     )
     add_force_argument(
         table2, "table2.json and the demonstration files in --out, recomputing every one,"
@@ -278,7 +288,12 @@ def run_table2_command(args: argparse.Namespace) -> int:
         check_writable_folder(out)
     except ValueError as err:
         raise CommandError(f"--out {err}") from None
-    methods = ("regular", "segmented")
+    from segdmp.experiments import METHODS
+
+    methods = tuple(dict.fromkeys(args.methods)) if args.methods else TABLE2_METHODS
+    for method in methods:
+        if method not in METHODS:
+            raise CommandError(f"--methods: {method!r} is unknown; use {', '.join(METHODS)}")
     if not args.force:
         _check_same_table2(out / "table2.json", tasks, args.n, args.seed, methods)
     try:
@@ -320,8 +335,13 @@ def _check_same_table2(path: Path, tasks, n: int, seed: int, methods) -> None:
         stored = json.loads(path.read_text(encoding="utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError):
         stored = None
-    wanted = {"tasks": list(tasks), "n_demonstrations": n, "seed": seed, "methods": list(methods)}
-    if not isinstance(stored, dict) or any(stored.get(k) != v for k, v in wanted.items()):
+    wanted = {"tasks": list(tasks), "n_demonstrations": n, "seed": seed}
+    if (
+        not isinstance(stored, dict)
+        or any(stored.get(k) != v for k, v in wanted.items())
+        or not isinstance(stored.get("methods"), list)
+        or not set(stored["methods"]) <= set(methods)  # a method added: only it runs
+    ):
         raise CommandError(
             f"--out {path.parent}: already holds a table2.json of other settings; pass --force "
             "to replace it, or give another --out"

@@ -84,12 +84,20 @@ def execute_primitive(
     speed_factors=None,
     force_control=True,
     seed: int = 0,
+    controller="track",
+    force_control_from: str = "insertion",
 ):
     """Generalize ``primitive`` to the moved target, run it in the cell, measure the insertion.
 
     ``force_control``: True (default) runs the force P-controller (eqs. 13-14, default gains)
     during the moved primitive's insertion phase and position control elsewhere; a
     :class:`segdmp.dmp.ForceCoupling` is used as given; False runs the stiff replay.
+    ``controller``: as :func:`segdmp.sim.execute`, e.g. ``"spiral-search"``, which wraps the
+    same force control in the insertion phase.
+    ``force_control_from``: the phase from whose start to the insertion's end the controller
+    acts (its insertion window): ``"insertion"`` (default, the paper) or an earlier one, e.g.
+    ``"insertion_approach"``, so that a contact the moved approach makes before the insertion
+    begins meets force control (and a search) instead of stiff position control.
 
     Returns
     -------
@@ -103,7 +111,14 @@ def execute_primitive(
 
     moved = primitive.generalized(offset_m, yaw_rad)
     rollout = moved.rollout(speed_factors)
-    start_s, end_s = moved.phase_windows_s(speed_factors)["insertion"]
+    windows = moved.phase_windows_s(speed_factors)
+    start_s, end_s = windows["insertion"]
+    if force_control_from not in windows or windows[force_control_from][0] > start_s:
+        raise ValueError(
+            f"force_control_from: {force_control_from!r} is not a phase at or before the "
+            f"insertion; use one of {[p for p, (s, _) in windows.items() if s <= start_s]}"
+        )
+    controlled_s = (windows[force_control_from][0], end_s)
     outcome = sim.execute(
         (rollout.t, rollout.positions, rollout.quaternions),
         moved.event_times(speed_factors),
@@ -112,7 +127,8 @@ def execute_primitive(
         goal_yaw_rad=yaw_rad,
         force_control=force_control,
         seed=seed,
-        insertion_window_s=(start_s, end_s),
+        insertion_window_s=controlled_s,
+        controller=controller,
     )
     recording = outcome.recording
     executed = np.zeros((0, 3))

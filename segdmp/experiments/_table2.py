@@ -56,6 +56,7 @@ __all__ = [
     "Table2Record",
     "demonstration_seeds",
     "draw_targets",
+    "execute_with_search",
     "format_table2",
     "run_demonstration",
     "run_table2",
@@ -123,9 +124,35 @@ class Method:
         ]
 
 
+def execute_with_search(primitive, task, offset_m, yaw_rad=0.0, force_control=True, seed=0):
+    """Execute ``primitive`` with force control and a spiral search from the insertion approach on.
+
+    The segmented primitive's moved insertion approach can meet the fixture before its insertion
+    phase begins (its lateral motion still converging on the moved goal as it descends), where
+    the paper's execution is stiff. Here the force controller of eqs. 13-14 acts from the start
+    of the insertion approach to the end of the insertion, and a
+    :class:`~segdmp.sim.SpiralSearch` takes over when the part stalls against the fixture. Past
+    the paper, whose future work this is. Arguments and result as
+    :func:`segdmp.experiments.execute_primitive`; ``force_control=False`` runs the stiff replay.
+    """
+    from segdmp.experiments._generalization import execute_primitive
+
+    return execute_primitive(
+        primitive,
+        task,
+        offset_m,
+        yaw_rad,
+        force_control=force_control,
+        seed=seed,
+        controller="spiral-search" if force_control else "track",
+        force_control_from="insertion_approach",
+    )
+
+
 METHODS: dict[str, Method] = {
     "regular": Method("regular", learn_regular),
     "segmented": Method("segmented", learn_segmented),
+    "segmented+search": Method("segmented+search", learn_segmented, execute_with_search),
 }
 """The methods :func:`run_table2` knows by name; add a :class:`Method` to compare another."""
 
@@ -301,8 +328,12 @@ def _demonstration_path(out_dir: Path, task: str, index: int) -> Path:
     return out_dir / "demonstrations" / f"{task}-{index:03d}.json"
 
 
-def _read_existing(path: Path, expected: dict) -> dict:
-    """A demonstration file written for exactly these settings, with every record it needs."""
+def _read_existing(path: Path, expected: dict) -> tuple[dict, list[str]]:
+    """A demonstration file written for these settings, and the methods it still lacks.
+
+    Every setting must be the same except ``methods``: a file may hold fewer methods than this
+    run asks for (a method added later; only those are computed), never others.
+    """
     try:
         stored = json.loads(path.read_text(encoding="utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError) as err:
@@ -310,24 +341,51 @@ def _read_existing(path: Path, expected: dict) -> dict:
     if not isinstance(stored, dict):
         raise Table2FileError(f"{path}: not a demonstration file")
     for key, value in expected.items():
-        if stored.get(key) != value:
+        if key != "methods" and stored.get(key) != value:
             raise Table2FileError(
                 f"{path}: {key} is {stored.get(key)!r}, this run needs {value!r}; "
                 "use another output folder (or --force to recompute)"
             )
+    methods = stored.get("methods")
+    if not isinstance(methods, list) or not set(methods) <= set(expected["methods"]):
+        raise Table2FileError(
+            f"{path}: methods is {methods!r}, this run needs {expected['methods']!r} (a file "
+            "may lack methods this run adds, not hold others); use another output folder "
+            "(or --force to recompute)"
+        )
     teaching = stored.get("teaching")
     records = stored.get("records")
     if not isinstance(teaching, dict) or not isinstance(records, list):
         raise Table2FileError(f"{path}: no 'teaching' or 'records'")
-    wanted = (
-        {(m, c) for m in expected["methods"] for c in CONDITIONS}
-        if teaching.get("success")
-        else set()
-    )
+    wanted = {(m, c) for m in methods for c in CONDITIONS} if teaching.get("success") else set()
     found = {(r.get("method"), r.get("condition")) for r in records if isinstance(r, dict)}
     if found != wanted or len(records) != len(wanted):
         raise Table2FileError(f"{path}: records do not cover every method and condition once")
-    return stored
+    missing = [m for m in expected["methods"] if m not in methods]
+    if not teaching.get("success"):
+        missing = []  # nothing to execute: the teaching is the same whichever methods
+    return stored, missing
+
+
+def _merged(settings: dict, stored: dict | None, result: dict, path: Path | None) -> dict:
+    """The entry of a demonstration: ``result`` (of the methods just run) joined to ``stored``
+    (of the methods a file already held), records in method then condition order, as one run
+    of every method would have written them."""
+    if stored is None:
+        return {**settings, **result}
+    if result["teaching"] != stored["teaching"]:
+        raise Table2FileError(
+            f"{path}: the teaching gave {result['teaching']} now and {stored['teaching']} when "
+            "the file was written (another environment?); recompute it with --force"
+        )
+    order = {
+        (m, c): k
+        for k, (m, c) in enumerate((m, c) for m in settings["methods"] for c in CONDITIONS)
+    }
+    records = sorted(
+        [*stored["records"], *result["records"]], key=lambda r: order[r["method"], r["condition"]]
+    )
+    return {**settings, "teaching": stored["teaching"], "records": records}
 
 
 def run_table2(
@@ -359,8 +417,10 @@ def run_table2(
     out_dir : path, optional
         Write each demonstration's result atomically to ``out_dir/demonstrations/`` as it
         arrives; results already there (for the same settings) are checked and reused, not
-        recomputed (:class:`Table2FileError` when one was made with other settings). An
-        interruption leaves only complete files.
+        recomputed (:class:`Table2FileError` when one was made with other settings). A file
+        that lacks some of ``methods`` gets only those run and added, so a method can join a
+        finished table at the cost of that method alone. An interruption leaves only complete
+        files.
     jobs, scheduler
         Where the demonstrations run (:class:`segdmp._parallel.WorkPool`).
     progress : bool
@@ -403,27 +463,36 @@ def run_table2(
             raise ValueError(f"methods: unknown {method!r}; use one of {sorted(METHODS)}")
     out = None if out_dir is None else Path(out_dir)
 
+    by_name = {m.name: m for m in resolved}
     results: dict[tuple[str, int], dict] = {}
-    pending = []
+    pending = []  # (settings, path, the file's entry or None, the methods to run)
     for task in tasks:
         for index, demo_seed in enumerate(demonstration_seeds(seed, task, n_demonstrations)):
             settings = _settings(task, index, demo_seed, seed, resolved, n_kernels, force_control)
             path = None if out is None else _demonstration_path(out, task, index)
             if resume and path is not None and path.exists():
-                results[task, index] = _read_existing(path, settings)
+                stored, missing = _read_existing(path, settings)
+                if not missing:
+                    nothing_run = {"teaching": stored["teaching"], "records": []}
+                    entry = _merged(settings, stored, nothing_run, path)
+                    if entry != stored:  # a failed teaching's file, now for more methods
+                        atomic_write_text(path, json.dumps(entry, indent=2) + "\n")
+                    results[task, index] = entry
+                    continue
+                pending.append((settings, path, stored, [by_name[m] for m in missing]))
             else:
-                pending.append((settings, path))
+                pending.append((settings, path, None, resolved))
     if pending:
         arguments = [
-            (s["task"], s["demo_seed"], resolved, int(n_kernels), bool(force_control))
-            for s, _ in pending
+            (s["task"], s["demo_seed"], to_run, int(n_kernels), bool(force_control))
+            for s, _, _, to_run in pending
         ]
         with WorkPool(jobs=jobs, scheduler=scheduler) as pool:
             for position, result in pool.map_unordered(
                 executor, arguments, progress=progress, desc="demonstrations", unit="demo"
             ):
-                settings, path = pending[position]
-                entry = {**settings, **result}
+                settings, path, stored, _ = pending[position]
+                entry = _merged(settings, stored, result, path)
                 if path is not None:
                     atomic_write_text(path, json.dumps(entry, indent=2) + "\n")
                 results[settings["task"], settings["index"]] = entry

@@ -571,23 +571,43 @@ def _teach_without_labels(task, **kwargs):
 
 
 @pytest.mark.slow
-def test_generation_with_the_simulated_cell(tmp_path):
+def test_regenerating_the_published_test_split_under_the_lock_gives_its_bytes(tmp_path):
+    import shutil
+
     from segdmp import sim
+    from segdmp._environment import provenance_differences
+    from segdmp._paths import datasets_dir
 
     assert set(RECIPE.tasks) <= set(sim.TASKS)
-    report = ds.generate("insertion-v1", "test", n=1, out=tmp_path, progress=False)
-    assert report.generated == 1 and ds.verify(report.folder).ok
+    published = datasets_dir() / "insertion-v1" / "test"
+    (tmp_path / "test").mkdir()
+    shutil.copy(published / "manifest.json", tmp_path / "test" / "manifest.json")
+    report = ds.generate("insertion-v1", "test", n=2, out=tmp_path, progress=False)
+    assert report.generated == 2
     manifest = ds.read_manifest(report.folder)
     assert manifest["generator"] == "segdmp.sim"
-    assert manifest["environment"]["packages"]["pybullet"]
-    (demo,) = ds.load(data=tmp_path, split="test")
+    differences = provenance_differences(manifest["environment"])
+    if not differences:  # the lock, on the platform that made it: bit for bit
+        assert report.differ_from_published == ()
+        for name in ("00000.npz", "00001.npz"):
+            assert (tmp_path / "test" / name).read_bytes() == (published / name).read_bytes()
+    else:  # elsewhere: the same demonstrations within tolerance
+        checks = [
+            c for c in ds.verify(report.folder).checks if c.name in ("00000.npz", "00001.npz")
+        ]
+        assert len(checks) == 2
+        assert all(c.status in (ds.SAME_BYTES, ds.WITHIN_TOLERANCE) for c in checks), (
+            differences,
+            [c.reasons for c in checks],
+        )
+    demo = Demonstration.load(tmp_path / "test" / "00000.npz")
     spec = ds.demonstration_spec(RECIPE, "test", 0, 0)
     assert demo.metadata["dataset_spec"] == spec.to_dict()
     assert demo.metadata["task"] == spec.task
     assert len(demo.insertion_intervals) == (1 if spec.task in RECIPE.insertion_tasks else 0)
     assert demo.cnn_signals().shape == (demo.n_samples, 9)
-    summary = manifest["demonstrations"][0]["summary"]
-    assert summary == ds.demonstration_summary(demo) and summary["success"] is not None
+    if not differences:
+        assert manifest["demonstrations"][0]["summary"] == ds.demonstration_summary(demo)
 
 
 # -- manifest, verify, load ----------------------------------------------------------------------

@@ -3,8 +3,8 @@
 Read from the notebook files (nothing is executed): a notebook opens with its objectives and what
 it assumes, ends with a summary and a link to the next notebook of the course (the last one says
 that the course ends), and has at least two exercises (the welcome notebook one), each followed by
-a check cell that calls a checker of :mod:`segdmp.checks`. A notebook of the course that is not
-there yet is skipped, and the link to it is still required of the one before.
+a check cell that calls a checker of :mod:`segdmp.checks`. The solutions are exactly the
+notebooks of the course.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from segdmp._course import exercise_cells
 REPO_ROOT = Path(__file__).resolve().parent.parent
 SOLUTIONS = REPO_ROOT / "solutions"
 
-# The course in reading order. There is no 07 in the course.
+# The course in reading order.
 COURSE = (
     "00_welcome",
     "01_kinesthetic_demonstrations",
@@ -29,6 +29,7 @@ COURSE = (
     "04_cnn_insertion_detection",
     "05_segmented_dmps",
     "06_force_control",
+    "07_generalization_failures",
     "08_comparing_demonstrations",
     "09_obstacle_avoidance",
 )
@@ -50,8 +51,10 @@ def _markdown(notebook) -> list[str]:
 
 def test_the_course_lists_every_solution_notebook():
     present = sorted(path.stem for path in SOLUTIONS.glob("[0-9][0-9]_*.ipynb"))
-    assert set(present) <= set(COURSE), f"not in the course order: {set(present) - set(COURSE)}"
-    assert "07" not in " ".join(present)
+    assert set(present) == set(COURSE), (
+        f"not in the course order: {set(present) - set(COURSE)}; missing: "
+        f"{set(COURSE) - set(present)}"
+    )
 
 
 @pytest.mark.parametrize("name", COURSE)
@@ -103,11 +106,3 @@ def test_has_exercises_each_with_a_check_cell(name):
         assert "segdmp.checks" in "".join(
             c.source for c in notebook.cells[: exercise.check_index + 1]
         ), f"{name}: the checker of cell {exercise.check_index} is not imported from segdmp.checks"
-
-
-def test_no_notebook_refers_to_a_seventh():
-    for path in SOLUTIONS.glob("[0-9][0-9]_*.ipynb"):
-        text = " ".join(_markdown(nbformat.read(path, as_version=4)))
-        assert not re.search(r"\b(notebook|notebooks) 07\b|\b07_\w+", text), (
-            f"{path.name}: refers to a notebook 07, which is not in the course"
-        )

@@ -571,8 +571,9 @@ def summarize_table2(demonstrations: Iterable[Mapping]) -> dict:
 
 def format_table2(summary: Mapping) -> str:
     """The summary as a fixed-width table, the paper's rate beside each segmented row."""
+    width = max([len("method"), *(len(row["method"]) for row in summary["rows"])]) + 2
     lines = [
-        f"{'task':<11}{'condition':<19}{'method':<11}{'success':>8}  {'95 % Wilson':<13}"
+        f"{'task':<11}{'condition':<19}{'method':<{width}}{'success':>8}  {'95 % Wilson':<13}"
         f"{'paper':>6}  failures"
     ]
     for row in summary["rows"]:
@@ -580,7 +581,7 @@ def format_table2(summary: Mapping) -> str:
         paper = "-" if row["paper_rate"] is None else f"{row['paper_rate']:.2f}"
         kinds = ", ".join(f"{k} {v}" for k, v in row["failures"].items() if v) or "-"
         lines.append(
-            f"{row['task']:<11}{row['condition']:<19}{row['method']:<11}"
+            f"{row['task']:<11}{row['condition']:<19}{row['method']:<{width}}"
             f"{row['successes']:>4}/{row['n']:<3}  [{low:.2f}, {high:.2f}]  {paper:>6}  {kinds}"
         )
     failed = {t: k for t, k in summary["teaching_failures"].items() if k}

@@ -147,7 +147,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="folder for table2.json and demonstrations/ (default build/table2); a rerun "
         "reuses the demonstration files there made with the same settings and rewrites "
-        "table2.json from them; a method added to a finished run is the only work done",
+        "table2.json from them; a method added to a finished run is the only method run",
     )
     add_force_argument(
         table2, "table2.json and the demonstration files in --out, recomputing every one,"

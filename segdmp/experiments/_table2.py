@@ -418,9 +418,9 @@ def run_table2(
         Write each demonstration's result atomically to ``out_dir/demonstrations/`` as it
         arrives; results already there (for the same settings) are checked and reused, not
         recomputed (:class:`Table2FileError` when one was made with other settings). A file
-        that lacks some of ``methods`` gets only those run and added, so a method can join a
-        finished table at the cost of that method alone. An interruption leaves only complete
-        files.
+        that lacks some of ``methods`` gets only those run and added (its demonstration is
+        taught again for them), so a method can join a finished table without rerunning the
+        others. An interruption leaves only complete files.
     jobs, scheduler
         Where the demonstrations run (:class:`segdmp._parallel.WorkPool`).
     progress : bool

@@ -57,13 +57,16 @@ test: $(STAMP)
 	@# each one's output is printed whole when it ends.
 	$(MAKE) --no-print-directory -j2 --output-sync=target test-library test-notebooks
 
-# The library's tests and the JupyterLab browser test.
+# The library's tests.
 test-library: $(STAMP)
-	$(TEST_ENV) $(BIN)/pytest tests --ignore=tests/test_notebooks_student.py
+	$(TEST_ENV) $(BIN)/pytest tests --ignore=tests/test_notebooks_student.py \
+	  --ignore=tests/test_browser_lab.py
 
-# The student notebooks run to their exercises, and nbval re-runs the solutions.
+# The course as students and instructors meet it: the student notebooks run to their exercises,
+# JupyterLab in a real browser, and nbval re-runs the solutions. (The browser test sits here
+# rather than with the library so that the two suites take about as long.)
 test-notebooks: $(STAMP)
-	$(TEST_ENV) $(BIN)/pytest tests/test_notebooks_student.py
+	$(TEST_ENV) $(BIN)/pytest tests/test_notebooks_student.py tests/test_browser_lab.py
 	$(TEST_ENV) $(BIN)/pytest $(NBVAL) solutions tests/fixtures/course/solutions
 
 ## notebooks: regenerate notebooks/ (student versions) from solutions/

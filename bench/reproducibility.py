@@ -8,6 +8,10 @@ The same experiments run in fresh subprocesses under perturbations a user's mach
 - ``threads 2``: ``OMP_NUM_THREADS`` (and MKL's, OpenBLAS's) 2 instead of 1;
 - ``start +1e-12``: a 1e-12 m shift of the start state: the goal fixture when teaching, every
   pose of the replayed path, the target offset of the pipeline and of the generalizations;
+- ``numpy AVX2`` and ``OpenBLAS SkylakeX`` (on a CPU with AVX-512 only): numpy without its
+  AVX-512 loops (``NPY_DISABLE_CPU_FEATURES``), as on a CPU without AVX-512, and OpenBLAS with
+  the AVX-512 kernels it picks on an Intel server instead of the ones it picks here
+  (``OPENBLAS_CORETYPE``): the same wheels on another CPU;
 - ``python OTHER`` (with ``--python``): another interpreter with the kit importable, e.g. a venv
   with another numpy or pybullet; its versions are printed.
 
@@ -126,6 +130,12 @@ def _versions() -> dict:
             versions[name] = importlib.metadata.version(name)
         except importlib.metadata.PackageNotFoundError:
             versions[name] = "missing"
+    from segdmp._environment import _shown, _torch_cpu, cpu_code_paths
+
+    paths = dict(cpu_code_paths(), torch_cpu=_torch_cpu(load=True))
+    versions["numpy SIMD"] = _shown(paths["numpy_simd"])
+    versions["OpenBLAS"] = _shown(paths["openblas_core"])
+    versions["torch CPU"] = _shown(paths["torch_cpu"])
     return versions
 
 
@@ -155,17 +165,33 @@ def run_worker(plan: dict) -> None:
 
 
 # -- the parent: run the perturbations, compare with the baseline ------------------------------
-def _environment(threads: int) -> dict:
+def _environment(threads: int, extra: dict) -> dict:
     env = dict(os.environ, PYTHONHASHSEED="0", MPLBACKEND="Agg")
     env.update({name: str(threads) for name in THREAD_VARIABLES})
+    env.update(extra)
     return env
 
 
-def _run(label: str, python: str, threads: int, plan: dict, results: dict, advance) -> None:
+def _other_cpu_runs() -> list[tuple[str, dict]]:
+    """Perturbations that give this machine's wheels another CPU's code paths (AVX-512 only)."""
+    from segdmp._environment import cpu_code_paths
+
+    simd = cpu_code_paths()["numpy_simd"] or []
+    if "X86_V4" not in simd:
+        return []
+    return [
+        ("numpy AVX2", {"NPY_DISABLE_CPU_FEATURES": "X86_V4 AVX512_ICL AVX512_SPR"}),
+        ("OpenBLAS SkylakeX", {"OPENBLAS_CORETYPE": "SkylakeX"}),
+    ]
+
+
+def _run(
+    label: str, python: str, threads: int, plan: dict, extra: dict, results: dict, advance
+) -> None:
     """One perturbation in a fresh worker process; ``advance()`` is called per finished case."""
     command = [python, str(Path(__file__).resolve()), "--worker", json.dumps(plan)]
     process = subprocess.Popen(
-        command, env=_environment(threads), stdout=subprocess.PIPE, text=True, bufsize=1
+        command, env=_environment(threads, extra), stdout=subprocess.PIPE, text=True, bufsize=1
     )
     cases: dict = {}
     versions: dict = {}
@@ -300,14 +326,15 @@ def main(argv: list[str] | None = None) -> int:
         "epsilon_m": 0.0,
     }
     runs = [
-        ("threads 1 (baseline)", sys.executable, 1, plan),
-        ("threads 2", sys.executable, 2, plan),
-        (f"start +{EPSILON_M:g}", sys.executable, 1, {**plan, "epsilon_m": EPSILON_M}),
+        ("threads 1 (baseline)", sys.executable, 1, plan, {}),
+        ("threads 2", sys.executable, 2, plan, {}),
+        (f"start +{EPSILON_M:g}", sys.executable, 1, {**plan, "epsilon_m": EPSILON_M}, {}),
     ]
+    runs += [(label, sys.executable, 1, plan, extra) for label, extra in _other_cpu_runs()]
     if args.python:
         if not Path(args.python).is_file():
             parser.error(f"--python {args.python}: no such interpreter")
-        runs.append(("other python", args.python, 1, plan))
+        runs.append(("other python", args.python, 1, plan, {}))
     per_run = len(args.tasks) * len(args.seeds) + 2 * len(args.offsets_mm) + (not args.no_pipeline)
     results: dict = {}
     lock = threading.Lock()
@@ -319,8 +346,8 @@ def main(argv: list[str] | None = None) -> int:
 
         with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
             futures = [
-                pool.submit(_run, label, python, threads, run_plan, results, advance)
-                for label, python, threads, run_plan in runs
+                pool.submit(_run, label, python, threads, run_plan, extra, results, advance)
+                for label, python, threads, run_plan, extra in runs
             ]
             for future in futures:
                 future.result()

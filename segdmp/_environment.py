@@ -10,6 +10,11 @@ Contact simulation amplifies the last bit of a floating-point sum, so a stored r
 reproducible bit for bit only in the environment it was made in: :func:`provenance` records
 that environment next to every shipped dataset, weight file and result, and
 :func:`lock_differences` tells a user whose numbers differ where to look.
+
+The same wheels compute differently on different CPUs: numpy picks the SIMD code of its
+universal functions when it is imported (on an AVX-512 CPU its ``X86_V4`` loops round
+transcendental functions differently from the ``X86_V3`` (AVX2) ones), and OpenBLAS picks its
+kernels by CPU. Both choices are part of the environment (:func:`cpu_code_paths`).
 """
 
 from __future__ import annotations
@@ -31,6 +36,7 @@ __all__ = [
     "lock_path",
     "locked_versions",
     "lock_differences",
+    "cpu_code_paths",
     "provenance",
     "provenance_differences",
 ]
@@ -145,12 +151,62 @@ def _lock_digest() -> str | None:
         return None
 
 
+def cpu_code_paths() -> dict:
+    """The CPU-specific code numpy and OpenBLAS run here.
+
+    Returns
+    -------
+    dict
+        ``numpy_simd``: the SIMD targets numpy dispatches to on this CPU, beyond its baseline
+        (e.g. ``["X86_V3", "X86_V4", "AVX512_ICL"]``; ``NPY_DISABLE_CPU_FEATURES`` removes some
+        when numpy is imported); ``openblas_core``: the kernel family OpenBLAS chose (e.g.
+        ``"Haswell"``; ``OPENBLAS_CORETYPE`` overrides it), or None when no OpenBLAS is loaded;
+        ``torch_cpu``: the vector instructions torch's CPU kernels use (e.g. ``"AVX512"``;
+        ``ATEN_CPU_CAPABILITY`` lowers it), None when this process has not imported torch.
+        Each is None when the library does not say.
+    """
+    simd = None
+    # numpy's own record of its dispatch (what `numpy.show_runtime()` prints); numpy 1 kept it
+    # in numpy.core
+    for module in ("numpy._core._multiarray_umath", "numpy.core._multiarray_umath"):
+        try:
+            umath = importlib.import_module(module)
+        except ImportError:
+            continue
+        simd = [n for n in umath.__cpu_dispatch__ if umath.__cpu_features__.get(n)]
+        break
+    core = None
+    try:
+        from threadpoolctl import threadpool_info
+
+        for pool in threadpool_info():
+            if pool.get("internal_api") == "openblas":
+                core = pool.get("architecture")
+                break
+    except ImportError:
+        pass
+    return {"numpy_simd": simd, "openblas_core": core, "torch_cpu": _torch_cpu(load=False)}
+
+
+def _torch_cpu(load: bool) -> str | None:
+    """torch's CPU capability; without ``load``, only when this process has imported torch
+    (a result that never ran torch does not depend on its kernels)."""
+    if not load and "torch" not in sys.modules:
+        return None
+    try:
+        import torch
+
+        return torch.backends.cpu.get_cpu_capability()
+    except Exception:  # no torch, or one that does not start: doctor reports that
+        return None
+
+
 def provenance() -> dict:
     """The environment a result is made in, for a manifest, a weights sidecar or a result file.
 
     Keys: ``python``, ``platform`` (``sys.platform``), ``machine``, ``packages`` (the versions of
     :data:`RESULT_PACKAGES` that are installed), ``lock_sha256`` (the lock file's sha256, or
-    None outside a checkout). No host names, paths or times.
+    None outside a checkout), ``cpu`` (:func:`cpu_code_paths`). No host names, paths or times.
     """
     packages = {}
     for name in RESULT_PACKAGES:
@@ -164,6 +220,7 @@ def provenance() -> dict:
         "machine": platform.machine(),
         "packages": packages,
         "lock_sha256": _lock_digest(),
+        "cpu": cpu_code_paths(),
     }
 
 
@@ -185,4 +242,31 @@ def provenance_differences(recorded: dict | None) -> list[str]:
         a, b = here["packages"].get(name), made.get(name)
         if a != b:
             found.append(f"{name} {a or 'missing'} here, {b or 'missing'} when made")
+    made_cpu = recorded.get("cpu")
+    if made_cpu is None:
+        found.append(
+            "the CPU code paths (numpy SIMD, OpenBLAS and torch kernels) were not recorded"
+        )
+    else:
+        here_cpu = dict(here["cpu"])
+        if made_cpu.get("torch_cpu") is not None:  # made with torch: compare its kernels
+            here_cpu["torch_cpu"] = _torch_cpu(load=True)
+        for key, label in (
+            ("numpy_simd", "numpy SIMD"),
+            ("openblas_core", "OpenBLAS kernels"),
+            ("torch_cpu", "torch CPU kernels"),
+        ):
+            a, b = here_cpu.get(key), made_cpu.get(key)
+            if key == "torch_cpu" and b is None:
+                continue
+            if a != b:
+                found.append(f"{label} {_shown(a)} here, {_shown(b)} when made")
     return found
+
+
+def _shown(value) -> str:
+    if value is None:
+        return "none"
+    if isinstance(value, list):
+        return "+".join(value) if value else "baseline only"
+    return str(value)

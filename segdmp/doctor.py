@@ -105,6 +105,21 @@ def _lock_finding() -> Finding:
     )
 
 
+def _cpu_finding() -> Finding:
+    """The CPU-specific code paths, which a stored result's provenance also records."""
+    from segdmp._environment import _shown, _torch_cpu, cpu_code_paths
+
+    paths = dict(cpu_code_paths(), torch_cpu=_torch_cpu(load=True))
+    return Finding(
+        "cpu code paths",
+        True,
+        False,
+        f"numpy SIMD {_shown(paths['numpy_simd'])}, OpenBLAS kernels "
+        f"{_shown(paths['openblas_core'])}, torch kernels {_shown(paths['torch_cpu'])} (a result "
+        "made with other code paths matches only within tolerance)",
+    )
+
+
 def check_environment() -> list[Finding]:
     """Every check ``segdmp doctor`` makes, in the order it prints them."""
     findings = [_package(*entry) for entry in _PACKAGES]
@@ -136,6 +151,7 @@ def check_environment() -> list[Finding]:
         )
     )
     findings.append(_lock_finding())
+    findings.append(_cpu_finding())
     for label, folder in (("assets folder", assets_dir()), ("datasets folder", datasets_dir())):
         ok = folder.is_dir()
         detail = str(folder) if ok else f"{folder} is missing (set SEGDMP_HOME to the kit?)"

@@ -669,6 +669,11 @@ def _nap_on_two_workers() -> None:
             pass
 
 
+def _default_signal_dispositions() -> None:
+    for sig in (signal.SIGTERM, signal.SIGHUP, signal.SIGINT):
+        signal.signal(sig, signal.SIG_DFL)
+
+
 @pytest.mark.parametrize(
     "sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT], ids=lambda s: s.name
 )
@@ -681,8 +686,9 @@ def test_orphaned_workers_end_when_their_parent_gets_a_signal(sig):
     child = subprocess.Popen(
         [sys.executable, "-c", code],
         stderr=subprocess.DEVNULL,
-        # a shell's background job ignores SIGINT; the test wants Python's own handler
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        # An ignored disposition is inherited: a shell's background job ignores SIGINT and
+        # `nohup` ignores SIGHUP. The test is about a parent that the signal ends.
+        preexec_fn=_default_signal_dispositions,
     )
     deadline = time.monotonic() + 60
     workers: list[int] = []

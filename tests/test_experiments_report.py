@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import os
+import sys
 
 import pytest
 
@@ -60,6 +62,51 @@ def test_elsewhere_outcomes_and_path_errors_agree_within_tolerance():
     assert "insertion_path_error_mm" in compare_with_report([far], report)[0][0]
     flipped = _row(success=False)
     assert "success False live, True stored" in compare_with_report([flipped], report)[0][0]
+
+
+def test_a_result_made_with_other_cpu_code_paths_is_another_environment():
+    from segdmp._environment import cpu_code_paths, provenance_differences
+
+    here = provenance()
+    assert here["cpu"] == cpu_code_paths() and provenance_differences(here) == []
+    # numpy without its AVX-512 loops, or OpenBLAS with other kernels, rounds otherwise
+    other_simd = dict(here, cpu=dict(here["cpu"], numpy_simd=["X86_V3"]))
+    if here["cpu"]["numpy_simd"] != ["X86_V3"]:
+        assert [line for line in provenance_differences(other_simd) if "numpy SIMD" in line]
+    other_blas = dict(here, cpu=dict(here["cpu"], openblas_core="Prescott"))
+    assert provenance_differences(other_blas) == [
+        f"OpenBLAS kernels {here['cpu']['openblas_core']} here, Prescott when made"
+    ]
+    # torch's kernels count for a result made with torch only
+    assert here["cpu"]["torch_cpu"] is None or "torch" in sys.modules
+    with_torch = dict(here, cpu=dict(here["cpu"], torch_cpu="DEFAULT"))
+    torch = pytest.importorskip("torch")
+    assert provenance_differences(with_torch) == [
+        f"torch CPU kernels {torch.backends.cpu.get_cpu_capability()} here, DEFAULT when made"
+    ]
+    # a result recorded before the CPU was: it may have been made on any CPU
+    unrecorded = {key: value for key, value in here.items() if key != "cpu"}
+    assert provenance_differences(unrecorded) == [
+        "the CPU code paths (numpy SIMD, OpenBLAS and torch kernels) were not recorded"
+    ]
+    report = _report([_row(force=20.0, error=0.30)], environment=unrecorded)
+    assert compare_with_report([_row(force=21.0, error=0.30)], report)[0] == []
+
+
+def test_numpy_without_its_avx512_loops_says_so_in_a_new_process():
+    import subprocess
+
+    from segdmp._environment import cpu_code_paths
+
+    simd = cpu_code_paths()["numpy_simd"]
+    if not simd or "X86_V4" not in simd:
+        pytest.skip("this CPU has no AVX-512 loops to turn off")
+    code = "from segdmp._environment import cpu_code_paths; print(cpu_code_paths()['numpy_simd'])"
+    env = dict(os.environ, NPY_DISABLE_CPU_FEATURES="X86_V4 AVX512_ICL AVX512_SPR")
+    shown = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+    ).stdout
+    assert "X86_V4" not in shown and "X86_V3" in shown
 
 
 def test_a_run_the_report_lacks_is_named():

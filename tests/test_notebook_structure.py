@@ -106,3 +106,21 @@ def test_has_exercises_each_with_a_check_cell(name):
         assert "segdmp.checks" in "".join(
             c.source for c in notebook.cells[: exercise.check_index + 1]
         ), f"{name}: the checker of cell {exercise.check_index} is not imported from segdmp.checks"
+
+
+@pytest.mark.parametrize("name", COURSE)
+def test_every_nbval_marker_is_one_nbval_reads(name):
+    # nbval honours a marker only when the whole comment is the marker: a reason after it on
+    # the same line silently turns the comparison back on
+    from nbval.plugin import comment_markers
+
+    for index, cell in enumerate(_notebook(name).cells):
+        if cell.cell_type != "code":
+            continue
+        for line in cell.source.splitlines():
+            comment = line.strip().lstrip("#").strip()
+            if line.strip().startswith("#") and comment.startswith("NBVAL"):
+                assert comment in comment_markers, (
+                    f"{name}: cell {index} has {line.strip()!r}, which nbval ignores; put the "
+                    "marker alone on its line and the reason on the next"
+                )

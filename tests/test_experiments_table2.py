@@ -563,3 +563,10 @@ def test_the_shipped_table_is_its_own_demonstrations_summarised():
     assert again == report["summary"]
     pooled = [row for row in report["summary"]["rows"] if row["task"] == "all"]
     assert all(row["n"] == 100 for row in pooled), pooled
+    # every method of the command's default, each under every condition, for every demonstrator
+    from segdmp.cli._experiment import TABLE2_METHODS
+
+    assert report["methods"] == list(TABLE2_METHODS)
+    for demo in report["demonstrations"]:
+        cells = sorted((r["method"], r["condition"]) for r in demo["records"])
+        assert cells == sorted((m, c) for m in TABLE2_METHODS for c in CONDITIONS), demo["index"]

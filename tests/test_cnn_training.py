@@ -356,6 +356,11 @@ def test_cli_train_and_evaluate(small_dataset, tmp_path, capsys, monkeypatch):
         meta["provenance"]["packages"]["torch"] == torch.__version__
     )
     assert meta["command"][:3] == ["segdmp", "cnn", "train"] and "--out" in meta["command"]
+    # no machine's folders in a file that may ship: paths outside the kit keep only their name
+    command = meta["command"]
+    assert command[command.index("--out") + 1] == "<outside the kit>/w.pt"
+    assert command[command.index("--data") + 1] == f"<outside the kit>/{small_dataset.name}"
+    assert str(tmp_path) not in json.dumps(meta)
     # the same command again refuses to replace the file; --force replaces it
     before = weights.read_bytes()
     assert main(args + ["--max-epochs", "1", "--no-progress"]) == 2
@@ -443,3 +448,12 @@ _ORIGINAL_INIT = cnn.TrainingConfig.__init__
 def _tiny_config_init(self, **kwargs):
     # The CLI builds the shipped configuration; shrink the network so the test stays fast.
     _ORIGINAL_INIT(self, **{**kwargs, **TINY})
+
+
+def test_a_recorded_path_inside_the_kit_is_relative_to_it():
+    from segdmp._paths import kit_root
+    from segdmp.cli._cnn import _portable_path
+
+    assert _portable_path(str(kit_root() / "assets" / "cnn" / "w.pt")) == "assets/cnn/w.pt"
+    assert _portable_path("build/w.pt") == "build/w.pt"  # as typed, from the kit's folder
+    assert _portable_path("/elsewhere/runs/w.pt") == "<outside the kit>/w.pt"

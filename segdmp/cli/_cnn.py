@@ -170,8 +170,25 @@ def run_train(args: argparse.Namespace) -> int:
         raise CommandError(str(err)) from err
 
 
+def _portable_path(value: str) -> str:
+    """A path as it may be stored in a shipped file: relative to the kit when inside it, else
+    only its last part behind ``<outside the kit>/`` (no machine's folders in a result)."""
+    from pathlib import Path
+
+    from segdmp._paths import kit_root
+
+    path = Path(value)
+    if not path.is_absolute():
+        return value
+    try:
+        return path.resolve().relative_to(kit_root().resolve()).as_posix()
+    except ValueError:
+        return f"<outside the kit>/{path.name}"
+
+
 def _command_line(args: argparse.Namespace) -> list[str]:
-    """The train command with every option spelled out (what is stored beside the weights)."""
+    """The train command with every option spelled out (what is stored beside the weights);
+    paths as :func:`_portable_path` writes them."""
     words = ["segdmp", "cnn", "train"]
     for option in (
         "dataset",
@@ -187,7 +204,8 @@ def _command_line(args: argparse.Namespace) -> list[str]:
     ):
         value = getattr(args, option)
         if value is not None:
-            words += [f"--{option.replace('_', '-')}", str(value)]
+            shown = _portable_path(str(value)) if option in ("data", "out") else str(value)
+            words += [f"--{option.replace('_', '-')}", shown]
     return words + (["--force"] if args.force else [])
 
 

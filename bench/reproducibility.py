@@ -130,12 +130,9 @@ def _versions() -> dict:
             versions[name] = importlib.metadata.version(name)
         except importlib.metadata.PackageNotFoundError:
             versions[name] = "missing"
-    from segdmp._environment import _shown, _torch_cpu, cpu_code_paths
+    from segdmp._environment import describe_cpu_code_paths
 
-    paths = dict(cpu_code_paths(), torch_cpu=_torch_cpu(load=True))
-    versions["numpy SIMD"] = _shown(paths["numpy_simd"])
-    versions["OpenBLAS"] = _shown(paths["openblas_core"])
-    versions["torch CPU"] = _shown(paths["torch_cpu"])
+    versions["cpu"] = describe_cpu_code_paths()
     return versions
 
 

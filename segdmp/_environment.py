@@ -13,8 +13,8 @@ that environment next to every shipped dataset, weight file and result, and
 
 The same wheels compute differently on different CPUs: numpy picks the SIMD code of its
 universal functions when it is imported (on an AVX-512 CPU its ``X86_V4`` loops round
-transcendental functions differently from the ``X86_V3`` (AVX2) ones), and OpenBLAS picks its
-kernels by CPU. Both choices are part of the environment (:func:`cpu_code_paths`).
+transcendental functions differently from the ``X86_V3`` (AVX2) ones), and OpenBLAS and torch
+pick their kernels by CPU. These choices are part of the environment (:func:`cpu_code_paths`).
 """
 
 from __future__ import annotations
@@ -37,6 +37,7 @@ __all__ = [
     "locked_versions",
     "lock_differences",
     "cpu_code_paths",
+    "describe_cpu_code_paths",
     "provenance",
     "provenance_differences",
 ]
@@ -151,8 +152,14 @@ def _lock_digest() -> str | None:
         return None
 
 
-def cpu_code_paths() -> dict:
-    """The CPU-specific code numpy and OpenBLAS run here.
+def cpu_code_paths(load_torch: bool = False) -> dict:
+    """The CPU-specific code numpy, OpenBLAS and torch run here.
+
+    Parameters
+    ----------
+    load_torch : bool
+        Import torch to ask it (False: ask only when this process has imported torch, since a
+        result that never ran torch does not depend on its kernels).
 
     Returns
     -------
@@ -162,8 +169,8 @@ def cpu_code_paths() -> dict:
         when numpy is imported); ``openblas_core``: the kernel family OpenBLAS chose (e.g.
         ``"Haswell"``; ``OPENBLAS_CORETYPE`` overrides it), or None when no OpenBLAS is loaded;
         ``torch_cpu``: the vector instructions torch's CPU kernels use (e.g. ``"AVX512"``;
-        ``ATEN_CPU_CAPABILITY`` lowers it), None when this process has not imported torch.
-        Each is None when the library does not say.
+        ``ATEN_CPU_CAPABILITY`` lowers it), None when torch was not asked. Each is None when
+        the library does not say.
     """
     simd = None
     # numpy's own record of its dispatch (what `numpy.show_runtime()` prints); numpy 1 kept it
@@ -185,20 +192,29 @@ def cpu_code_paths() -> dict:
                 break
     except ImportError:
         pass
-    return {"numpy_simd": simd, "openblas_core": core, "torch_cpu": _torch_cpu(load=False)}
+    torch_cpu = None
+    if load_torch or "torch" in sys.modules:
+        try:
+            import torch
+
+            torch_cpu = torch.backends.cpu.get_cpu_capability()
+        except Exception:  # no torch, or one that does not start: doctor reports that
+            torch_cpu = None
+    return {"numpy_simd": simd, "openblas_core": core, "torch_cpu": torch_cpu}
 
 
-def _torch_cpu(load: bool) -> str | None:
-    """torch's CPU capability; without ``load``, only when this process has imported torch
-    (a result that never ran torch does not depend on its kernels)."""
-    if not load and "torch" not in sys.modules:
-        return None
-    try:
-        import torch
+_CODE_PATH_LABELS = {
+    "numpy_simd": "numpy SIMD",
+    "openblas_core": "OpenBLAS kernels",
+    "torch_cpu": "torch CPU kernels",
+}
 
-        return torch.backends.cpu.get_cpu_capability()
-    except Exception:  # no torch, or one that does not start: doctor reports that
-        return None
+
+def describe_cpu_code_paths(paths: dict | None = None) -> str:
+    """One line naming each code path (default: this machine's, torch asked)."""
+    paths = cpu_code_paths(load_torch=True) if paths is None else paths
+    shown = (f"{label} {_shown(paths.get(key))}" for key, label in _CODE_PATH_LABELS.items())
+    return ", ".join(shown)
 
 
 def provenance() -> dict:
@@ -248,14 +264,9 @@ def provenance_differences(recorded: dict | None) -> list[str]:
             "the CPU code paths (numpy SIMD, OpenBLAS and torch kernels) were not recorded"
         )
     else:
-        here_cpu = dict(here["cpu"])
-        if made_cpu.get("torch_cpu") is not None:  # made with torch: compare its kernels
-            here_cpu["torch_cpu"] = _torch_cpu(load=True)
-        for key, label in (
-            ("numpy_simd", "numpy SIMD"),
-            ("openblas_core", "OpenBLAS kernels"),
-            ("torch_cpu", "torch CPU kernels"),
-        ):
+        # made with torch: compare its kernels too
+        here_cpu = cpu_code_paths(load_torch=made_cpu.get("torch_cpu") is not None)
+        for key, label in _CODE_PATH_LABELS.items():
             a, b = here_cpu.get(key), made_cpu.get(key)
             if key == "torch_cpu" and b is None:
                 continue

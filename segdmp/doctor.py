@@ -107,16 +107,14 @@ def _lock_finding() -> Finding:
 
 def _cpu_finding() -> Finding:
     """The CPU-specific code paths, which a stored result's provenance also records."""
-    from segdmp._environment import _shown, _torch_cpu, cpu_code_paths
+    from segdmp._environment import describe_cpu_code_paths
 
-    paths = dict(cpu_code_paths(), torch_cpu=_torch_cpu(load=True))
     return Finding(
         "cpu code paths",
         True,
         False,
-        f"numpy SIMD {_shown(paths['numpy_simd'])}, OpenBLAS kernels "
-        f"{_shown(paths['openblas_core'])}, torch kernels {_shown(paths['torch_cpu'])} (a result "
-        "made with other code paths matches only within tolerance)",
+        f"{describe_cpu_code_paths()} (a result made with other code paths matches only within "
+        "tolerance)",
     )
 
 

@@ -157,3 +157,13 @@ def test_records_print_as_a_table_at_stable_precision():
     ]
     assert lines[1].split() == ["x", "10", "segmented", "success", "0.30", "20.0"]
     assert lines[2].split()[3] == "stuck_on_rim"
+
+
+def test_the_code_paths_read_as_one_line():
+    from segdmp._environment import describe_cpu_code_paths
+
+    paths = {"numpy_simd": ["X86_V3", "X86_V4"], "openblas_core": "Haswell", "torch_cpu": None}
+    assert describe_cpu_code_paths(paths) == (
+        "numpy SIMD X86_V3+X86_V4, OpenBLAS kernels Haswell, torch CPU kernels none"
+    )
+    assert "torch CPU kernels" in describe_cpu_code_paths()

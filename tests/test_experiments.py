@@ -10,9 +10,14 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from test_segment_task import insertion_demo
+from test_segment_task import bouncing_demo, insertion_demo
 
-from segdmp.experiments import insertion_path_error_m, learn_regular, learn_segmented
+from segdmp.experiments import (
+    insertion_path_error_m,
+    learn_regular,
+    learn_segmented,
+    learn_segmented_height,
+)
 from segdmp.segment import PHASE_NAMES, segment_task
 
 
@@ -146,6 +151,27 @@ def test_a_turn_changes_the_approach_orientation_not_its_positions(segmented):
     assert abs(during[-1] - yaw_deg) < 0.1  # complete at the approach point
     middle = during[len(during) // 2]
     assert middle < 0.9 * yaw_deg, middle  # still turning halfway through the approach
+
+
+def test_the_height_rule_puts_the_descent_into_the_rigid_insertion():
+    demo = bouncing_demo()
+    segmentation = segment_task(demo)
+    by_path = learn_segmented(demo, segmentation)
+    by_height = learn_segmented_height(demo, segmentation)
+    seat_z = demo.position_m[segmentation.phases["insertion"][1], 2]
+    # The path rule's insertion is the bounces; the height rule's starts 50 mm up.
+    assert by_path.demonstration_insertion_m[:, 2].max() - seat_z <= 0.002 + 1e-9
+    assert by_height.demonstration_insertion_m[0, 2] - seat_z >= 0.05
+    assert by_height.method == "segmented"
+    np.testing.assert_allclose(by_height.phase_durations_s.sum(), by_path.phase_durations_s.sum())
+    # Moved, the whole descent keeps its shape: it is inside the rigid segment.
+    offset = np.array([0.01, -0.005, 0.0])
+    rollout = by_height.rollout()
+    moved = by_height.generalized(offset).rollout()
+    window = _window(by_height, rollout, "insertion")
+    np.testing.assert_allclose(
+        moved.positions[window], rollout.positions[window] + offset, atol=1e-9
+    )
 
 
 def test_event_times_follow_the_speed_factors(segmented):

@@ -404,6 +404,16 @@ def test_the_search_method_executes_the_segmented_primitive_with_a_search():
     assert method.learn is learn_segmented and method.execute is execute_with_search
 
 
+def test_the_height_methods_are_the_segmented_ones_with_the_approach_point_by_height():
+    from segdmp.experiments import execute_with_search
+    from segdmp.experiments._task_primitive import learn_segmented_height
+
+    assert METHODS["segmented-height"].learn is learn_segmented_height
+    assert METHODS["segmented-height"].execute is None
+    searching = METHODS["segmented-height+search"]
+    assert searching.learn is learn_segmented_height and searching.execute is execute_with_search
+
+
 # -- the command line ----------------------------------------------------------------------------
 @pytest.mark.parametrize(
     ("argv", "expected"),
@@ -479,9 +489,15 @@ def test_cli_adds_a_method_to_a_finished_table_and_refuses_an_unknown_one(
     argv += ["--out", str(tmp_path), "--json", "--no-progress"]
     assert main([*argv, "--methods", "regular", "segmented"]) == 0
     assert json.loads(capsys.readouterr().out)["methods"] == ["regular", "segmented"]
-    assert main(argv) == 0  # the default adds segmented+search: a resume, not a refusal
+    assert main(argv) == 0  # the default adds the search and height methods: a resume
     report = json.loads(capsys.readouterr().out)
-    assert report["methods"] == ["regular", "segmented", "segmented+search"]
+    assert report["methods"] == [
+        "regular",
+        "segmented",
+        "segmented+search",
+        "segmented-height",
+        "segmented-height+search",
+    ]
     assert {r["method"] for d in report["demonstrations"] for r in d["records"]} == set(
         report["methods"]
     )

@@ -15,6 +15,7 @@ from segdmp.segment._task import (
     SegmentationError,
     advance_along_path,
     retreat_along_path,
+    retreat_vertically,
     segment_task,
 )
 
@@ -124,3 +125,79 @@ def test_retreat_is_the_last_sample_at_least_the_distance_back(steps, distance):
         j == end
         or np.linalg.norm(np.diff(positions[: j + 1], axis=0), axis=1).sum() >= distance - 1e-12
     )
+
+
+@settings(deadline=None, max_examples=80)
+@given(
+    heights=st.lists(st.floats(-0.1, 0.1, allow_nan=False), min_size=2, max_size=60),
+    height=st.floats(0.0, 0.1),
+    data=st.data(),
+)
+def test_retreat_vertically_is_the_last_sample_high_enough_or_the_highest(heights, height, data):
+    z = np.asarray(heights)
+    positions = np.column_stack([np.zeros_like(z), np.zeros_like(z), z])
+    end = len(z) - 1
+    start = data.draw(st.integers(0, end))
+    k = retreat_vertically(positions, end, height, start)
+    assert start <= k <= end
+    rise = z - z[end]
+    if np.any(rise[start : end + 1] >= height):
+        assert rise[k] >= height
+        assert not np.any(rise[k + 1 : end + 1] >= height)
+    else:
+        assert rise[k] == rise[start : end + 1].max()
+        assert not np.any(rise[k + 1 : end + 1] == rise[k])
+
+
+def bouncing_demo():
+    """insertion_demo, then 60 mm of path in 2 mm bounces on the seat before the release."""
+    demo = insertion_demo()
+    seg = segment_task(demo)
+    end = seg.insertion_interval[1]
+    bounce = 0.001 * (1.0 - np.cos(np.linspace(0.0, 30.0 * np.pi, 250)))  # 15 bounces
+    n = demo.n_samples
+    position = np.vstack(
+        [demo.position_m[:end], demo.position_m[end] + np.outer(bounce, [0, 0, 1])]
+    )
+    position = np.vstack([position, demo.position_m[end:]])
+    gripper = np.concatenate(
+        [demo.gripper_command[:end], np.ones(250, int), demo.gripper_command[end:]]
+    )
+    start, _ = demo.insertion_intervals[0]
+    return Demonstration(
+        t_s=np.arange(n + 250) / RATE_HZ,
+        position_m=position,
+        quaternion_wxyz=np.tile([1.0, 0, 0, 0], (n + 250, 1)),
+        gripper_command=gripper,
+        insertion_intervals=[[start, end + 250]],
+        source="bouncing.npz",
+    )
+
+
+def test_bounces_on_the_seat_use_up_the_path_not_the_height():
+    demo = bouncing_demo()
+    by_path = segment_task(demo)
+    by_height = segment_task(demo, approach_rule="height")
+    z = demo.position_m[:, 2]
+    end = by_path.phases["insertion"][1]
+    assert by_height.phases["insertion"][1] == end
+    # The paper's 50 mm of path lie within the bounces, 2 mm above the seat at most.
+    assert z[by_path.approach_point_index] - z[end] <= 0.002 + 1e-9
+    # The height rule's approach point is 50 mm up, the last sample that high.
+    k = by_height.approach_point_index
+    assert z[k] - z[end] >= 0.05 and z[k + 1] - z[end] < 0.05
+    assert by_height.phases["insertion_approach"] == (by_path.phases["insertion_approach"][0], k)
+
+
+def test_height_rule_without_a_sample_that_high_takes_the_highest_after_the_pickup():
+    demo = insertion_demo()
+    seg = segment_task(demo, approach_rule="height", approach_distance_m=0.5)
+    lift_end = seg.phases["pickup"][1]
+    z = demo.position_m[:, 2]
+    k = seg.approach_point_index
+    assert k > lift_end and z[k] == z[lift_end : seg.phases["insertion"][1]].max()
+
+
+def test_an_unknown_approach_rule_is_refused():
+    with pytest.raises(ValueError, match="approach_rule must be one of"):
+        segment_task(insertion_demo(), approach_rule="vertical")

@@ -22,7 +22,13 @@ _MAX_OFFSET_MM = 50.0
 _MAX_YAW_DEG = 45.0
 _MAX_SEED = 2**31 - 1
 _MAX_DEMONSTRATIONS = 1000
-TABLE2_METHODS = ("regular", "segmented", "segmented+search")
+TABLE2_METHODS = (
+    "regular",
+    "segmented",
+    "segmented+search",
+    "segmented-height",
+    "segmented-height+search",
+)
 """The methods ``segdmp experiment table2`` compares unless ``--methods`` says otherwise."""
 
 
@@ -140,7 +146,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         metavar="METHOD",
         help=f"methods to compare (default: {' '.join(TABLE2_METHODS)}); segmented+search "
-        "runs force control and a spiral search from the insertion approach on",
+        "runs force control and a spiral search from the insertion approach on; the "
+        "-height methods take the approach point 50 mm above the insertion end instead of "
+        "50 mm back along the path",
     )
     table2.add_argument(
         "--out",

@@ -52,6 +52,7 @@ from segdmp.experiments._task_primitive import (
     insertion_path_error_m,
     learn_regular,
     learn_segmented,
+    learn_segmented_height,
 )
 
 __all__ = [
@@ -85,6 +86,7 @@ __all__ = [
     "insertion_path_error_m",
     "learn_regular",
     "learn_segmented",
+    "learn_segmented_height",
     "make_detector",
     "plot_generalization",
     "plot_phases",

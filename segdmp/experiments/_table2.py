@@ -4,7 +4,9 @@ For every insertion task, ``N`` simulated demonstrators each teach the task once
 demonstrator seeds come from the master seed through :class:`numpy.random.SeedSequence`, one
 stream per task name, so adding a task does not change another's demonstrators; the style is
 drawn from the seed as :func:`segdmp.sim.teach` does). Each demonstration is learned by every
-method (regular and segmented DMPs, :data:`METHODS`) and executed under three conditions:
+method (:data:`METHODS`: the regular and the segmented DMP; the segmented DMP with its approach
+point 50 mm above the insertion end, the paper's alternative rule; each segmented one also with
+a search) and executed under three conditions:
 
 - ``original`` (I): at the demonstrated goal;
 - ``position`` (II): the socket moved in the table plane by a random offset of up to
@@ -41,7 +43,11 @@ from pathlib import Path
 import numpy as np
 
 from segdmp._stats import wilson_interval
-from segdmp.experiments._task_primitive import learn_regular, learn_segmented
+from segdmp.experiments._task_primitive import (
+    learn_regular,
+    learn_segmented,
+    learn_segmented_height,
+)
 
 __all__ = [
     "CONDITIONS",
@@ -153,6 +159,10 @@ METHODS: dict[str, Method] = {
     "regular": Method("regular", learn_regular),
     "segmented": Method("segmented", learn_segmented),
     "segmented+search": Method("segmented+search", learn_segmented, execute_with_search),
+    "segmented-height": Method("segmented-height", learn_segmented_height),
+    "segmented-height+search": Method(
+        "segmented-height+search", learn_segmented_height, execute_with_search
+    ),
 }
 """The methods :func:`run_table2` knows by name; add a :class:`Method` to compare another."""
 

@@ -34,11 +34,18 @@ import numpy as np
 from segdmp import quaternion as quat
 from segdmp.data import Demonstration
 from segdmp.dmp import CartesianDMP, PoseTrajectory, join
-from segdmp.segment import PHASE_NAMES, GripperEvent, TaskSegmentation, gripper_events
+from segdmp.segment import (
+    PHASE_NAMES,
+    GripperEvent,
+    TaskSegmentation,
+    gripper_events,
+    segment_task,
+)
 
 __all__ = [
     "TaskPrimitive",
     "learn_segmented",
+    "learn_segmented_height",
     "learn_regular",
     "DEFAULT_SPEED_FACTORS",
     "insertion_path_error_m",
@@ -202,6 +209,27 @@ def learn_segmented(
     joined = join(_pieces_fit(pieces, n_kernels))
     durations, events, path = _common(demo, segmentation)
     return TaskPrimitive(joined, "segmented", PHASE_NAMES, durations, events, path)
+
+
+def learn_segmented_height(
+    demo: Demonstration, segmentation: TaskSegmentation, n_kernels: int = 50
+) -> TaskPrimitive:
+    """:func:`learn_segmented` with the approach point 50 mm *above* the insertion end.
+
+    The paper's alternative ("retreat a set distance vertically", Sec. IV-B.2;
+    ``segment_task(approach_rule="height")``), on the insertion that ``segmentation`` found.
+    Where the demonstrator bounced or wiggled on the seat, the paper's 50 mm of path end a few
+    millimetres above the bottom, and the descent, the alignment above the hole and the turn of
+    a rotated goal fall into the insertion approach, which only blends into the moved insertion;
+    measured from the height, they are in the insertion and move with it rigidly.
+    """
+    start, end = segmentation.insertion_interval
+    by_height = segment_task(
+        demo,
+        detector=lambda _: np.array([[start, end]]),
+        approach_rule="height",
+    )
+    return learn_segmented(demo, by_height, n_kernels)
 
 
 def learn_regular(

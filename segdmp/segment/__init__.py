@@ -16,12 +16,14 @@ from segdmp.segment._pauses import (
 )
 from segdmp.segment._points_of_interest import PointOfInterest, points_of_interest, speed_mps
 from segdmp.segment._task import (
+    APPROACH_RULES,
     PHASE_NAMES,
     SegmentationError,
     TaskSegmentation,
     advance_along_path,
     ground_truth_detector,
     retreat_along_path,
+    retreat_vertically,
     segment_task,
 )
 
@@ -43,7 +45,9 @@ __all__ = [
     "SegmentationError",
     "TaskSegmentation",
     "segment_task",
+    "APPROACH_RULES",
     "retreat_along_path",
+    "retreat_vertically",
     "advance_along_path",
     "ground_truth_detector",
 ]

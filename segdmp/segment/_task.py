@@ -5,7 +5,12 @@ insertion approach - insertion - retraction*, using the gripper activations and 
 that the CNN finds in the force-torque signal. The approach point is found "by taking the robot
 position at the insertion and retreating a certain distance along the approach path": from the
 detected insertion's **end** (more reliable than its start, Sec. VI-A), 50 mm back along the
-demonstrated path, measured as the sum of point-to-point Euclidean distances.
+demonstrated path, measured as the sum of point-to-point Euclidean distances. The paper names an
+alternative, "to retreat a set distance vertically" (``approach_rule="height"``): the approach
+point is then the last sample at least that distance above the insertion end. The two differ
+where the path near the seat is long and low: a demonstrator who bounces on the seat or wiggles
+spends the 50 mm of path within a few millimetres of the bottom, and the path rule then puts the
+whole descent into the insertion approach.
 
 Phase boundaries (sample indices, half-open ranges ``[start, stop)``):
 
@@ -41,13 +46,18 @@ __all__ = [
     "TaskSegmentation",
     "SegmentationError",
     "segment_task",
+    "APPROACH_RULES",
     "retreat_along_path",
+    "retreat_vertically",
     "advance_along_path",
     "ground_truth_detector",
 ]
 
 PHASE_NAMES = ("initial_approach", "pickup", "insertion_approach", "insertion", "retraction")
 _PHASE_CODES = dict(zip(PHASE_NAMES, (p for p in Phase if p != Phase.OTHER), strict=True))
+
+APPROACH_RULES = ("path", "height")
+"""How the approach point retreats from the insertion end: along the path, or vertically."""
 
 Detector = Callable[[Demonstration], np.ndarray]
 """A detector maps a demonstration to its insertions, a (K, 2) array of [start, end) indices."""
@@ -71,7 +81,8 @@ class TaskSegmentation:
     insertion_interval : (int, int)
         The detected insertion ``[start, end)``.
     approach_point_index : int
-        Start of the insertion phase: ``approach_distance_m`` of path before the insertion end.
+        Start of the insertion phase: ``approach_distance_m`` before the insertion end, along
+        the path or vertically (``approach_rule`` of :func:`segment_task`).
     """
 
     phases: dict[str, tuple[int, int]]
@@ -122,6 +133,29 @@ def retreat_along_path(positions_m: np.ndarray, end_index: int, distance_m: floa
     return int(candidates[-1]) if candidates.size else 0
 
 
+def retreat_vertically(
+    positions_m: np.ndarray, end_index: int, height_m: float, start_index: int = 0
+) -> int:
+    r"""The last sample in ``[start_index, end_index]`` at least ``height_m`` above ``end_index``.
+
+    :math:`\max \{ s \le i \le e : z_i - z_e \ge h \}` (z up). When no sample in the range is
+    that high (a part carried lower than ``height_m`` above its seat), the highest one (the
+    last of equals): the approach point is then where the descent to the seat begins.
+    """
+    positions_m = np.asarray(positions_m, dtype=float)
+    if not 0 <= start_index <= end_index < len(positions_m):
+        raise IndexError(
+            f"need 0 <= start_index {start_index} <= end_index {end_index} < {len(positions_m)}"
+        )
+    if height_m < 0:
+        raise ValueError(f"height_m must be >= 0, got {height_m}")
+    rise = positions_m[start_index : end_index + 1, 2] - positions_m[end_index, 2]
+    candidates = np.flatnonzero(rise >= height_m)
+    if candidates.size:
+        return start_index + int(candidates[-1])
+    return start_index + int(len(rise) - 1 - np.argmax(rise[::-1]))
+
+
 def advance_along_path(positions_m: np.ndarray, start_index: int, distance_m: float) -> int:
     """The first sample at least ``distance_m`` of path after ``start_index`` (or the last one)."""
     positions_m = np.asarray(positions_m, dtype=float)
@@ -145,6 +179,7 @@ def segment_task(
     detector: Detector = ground_truth_detector,
     approach_distance_m: float = 0.05,
     pickup_lift_m: float = 0.05,
+    approach_rule: str = "path",
 ) -> TaskSegmentation:
     """Split one insertion demonstration into the paper's five phases (Sec. IV-B.3).
 
@@ -157,9 +192,14 @@ def segment_task(
         (``segdmp.cnn.detect_insertions(model, demo).segments``), a force-threshold baseline, or
         :func:`ground_truth_detector`. Exactly one insertion must be found.
     approach_distance_m : float
-        Path length retreated from the insertion end to the approach point (paper: 50 mm).
+        Distance retreated from the insertion end to the approach point (paper: 50 mm).
     pickup_lift_m : float
         Path length after the grasp that ends the pickup phase.
+    approach_rule : {"path", "height"}
+        ``"path"`` (the paper's): ``approach_distance_m`` of path back
+        (:func:`retreat_along_path`); ``"height"`` (the paper's alternative): the last sample
+        ``approach_distance_m`` above the insertion end after the pickup, or the highest one if
+        none is that high (:func:`retreat_vertically`).
 
     Raises
     ------
@@ -168,6 +208,8 @@ def segment_task(
         too short to learn (fewer than 2 samples), with the file and sample indices named.
     """
     where = demo.source
+    if approach_rule not in APPROACH_RULES:
+        raise ValueError(f"approach_rule must be one of {APPROACH_RULES}, got {approach_rule!r}")
     n = demo.n_samples
     grasps = [e for e in gripper_events(demo) if e.closes]
     if not grasps:
@@ -199,7 +241,10 @@ def segment_task(
         )
     end = min(insertion_end, n - 2)  # keep at least a 2-sample retraction
     lift_end = advance_along_path(demo.position_m, grasp, pickup_lift_m)
-    approach = retreat_along_path(demo.position_m, end, approach_distance_m)
+    if approach_rule == "path":
+        approach = retreat_along_path(demo.position_m, end, approach_distance_m)
+    else:
+        approach = retreat_vertically(demo.position_m, end, approach_distance_m, lift_end)
     bounds = {
         "initial_approach": (0, grasp),
         "pickup": (grasp, lift_end),
@@ -212,8 +257,9 @@ def segment_task(
             raise SegmentationError(
                 f"{where}: phase {name} spans samples [{start}, {stop}), fewer than 2; "
                 f"(grasp {grasp}, lift end {lift_end}, approach point {approach}, insertion end "
-                f"{end}); is approach_distance_m={approach_distance_m} or "
-                f"pickup_lift_m={pickup_lift_m} longer than the demonstrated path?"
+                f"{end}); is approach_distance_m={approach_distance_m} (rule "
+                f"{approach_rule!r}) or pickup_lift_m={pickup_lift_m} more than the demonstration "
+                "holds?"
             )
     return TaskSegmentation(
         phases=bounds,

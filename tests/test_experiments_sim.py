@@ -153,3 +153,18 @@ def test_pipeline_refuses_a_task_without_insertion(tmp_path):
         timeout=120,
     )
     assert result.returncode == 2 and "has no insertion" in result.stderr
+
+
+def test_pipeline_with_the_approach_point_by_height():
+    from segdmp.experiments import run_pipeline
+
+    result = run_pipeline(
+        "usb", detector="ground-truth", render=False, approach_rule="height", offset_m=(0.005, 0, 0)
+    )
+    summary = result.summary()
+    assert summary["approach_rule"] == "height"
+    z = result.demo.position_m[:, 2]
+    start, end = result.segmentation.phases["insertion"]
+    assert summary["approach_point_index"] == start
+    assert z[start] - z[end] >= 0.05 > z[start + 1] - z[end]
+    assert summary["success"], summary["execution"]

@@ -16,6 +16,7 @@ from segdmp.cli._arguments import (
 )
 from segdmp.cli._cluster import add_cluster_arguments
 from segdmp.cli._progress import add_progress_arguments, wants_progress
+from segdmp.segment import APPROACH_RULES
 
 # The cell's bench: targets further than this leave the area it models (metres in the API).
 _MAX_OFFSET_MM = 50.0
@@ -62,6 +63,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="how the insertion is found (default: the shipped CNN)",
     )
     pipeline.add_argument("--weights", help="CNN weights (default: assets/cnn/insertion-v1.pt)")
+    pipeline.add_argument(
+        "--approach-rule",
+        default="path",
+        choices=APPROACH_RULES,
+        help="the approach point: 50 mm of path back from the insertion's end (the paper's, "
+        "default) or 50 mm above it (the paper's alternative)",
+    )
     pipeline.add_argument(
         "--no-speed-factors", action="store_true", help="replay every phase at demo speed"
     )
@@ -212,6 +220,7 @@ def run_pipeline_command(args: argparse.Namespace) -> int:
             weights=args.weights,
             speed_factors=None if args.no_speed_factors else DEFAULT_SPEED_FACTORS,
             force_control=not args.no_force_control,
+            approach_rule=args.approach_rule,
             out_dir=out,
             render=not args.no_render,
             progress=progress,

@@ -80,6 +80,7 @@ class PipelineResult:
     force_control: bool
     timings_s: Mapping[str, float]
     files: Mapping[str, str]
+    approach_rule: str = "path"
 
     def summary(self) -> dict:
         outcome = self.outcome.to_dict()
@@ -104,6 +105,7 @@ class PipelineResult:
                 }
                 for name, (a, b) in self.segmentation.phases.items()
             },
+            "approach_rule": self.approach_rule,
             "approach_point_index": int(self.segmentation.approach_point_index),
             "execution": outcome,
             "timings_s": {k: round(v, 2) for k, v in self.timings_s.items()},
@@ -226,6 +228,7 @@ def run_pipeline(
     out_dir: str | Path | None = None,
     render: bool = True,
     progress=None,
+    approach_rule: str = "path",
 ) -> PipelineResult:
     """Teach, detect, segment, learn, generalize, execute and report (paper Sec. IV-B).
 
@@ -246,6 +249,9 @@ def run_pipeline(
         Folder for ``summary.json``, ``phases.png``, ``paths.png`` and ``execution.html``.
     progress : callable, optional
         ``progress(stage_name)`` is called as each stage begins (e.g. to advance a tqdm bar).
+    approach_rule : {"path", "height"}
+        Where the insertion phase starts (:func:`segdmp.segment.segment_task`): 50 mm of path
+        back from the insertion's end (the paper's rule, default) or 50 mm above it.
     """
     from segdmp import sim
     from segdmp._atomic import check_writable_folder
@@ -271,7 +277,7 @@ def run_pipeline(
     if progress:
         progress("detect")
     timings["detect"] = load_s
-    segmentation = timed("segment", segment_task, demo, detect)
+    segmentation = timed("segment", segment_task, demo, detect, approach_rule=approach_rule)
     primitive = timed("learn", learn_segmented, demo, segmentation, n_kernels)
     outcome, error, _ = timed(
         "execute",
@@ -300,6 +306,7 @@ def run_pipeline(
         bool(force_control),
         timings,
         files,
+        approach_rule,
     )
     if out_dir is not None:
         out = Path(out_dir)

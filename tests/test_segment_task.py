@@ -95,6 +95,11 @@ def test_clear_errors_name_the_phase_and_file():
         segment_task(demo, detector=lambda d: np.array([[10, 50]]))
     with pytest.raises(SegmentationError, match="phase insertion_approach spans"):
         segment_task(demo, approach_distance_m=0.6)
+    grasp = int(np.argmax(demo.gripper_command))
+    with pytest.raises(SegmentationError, match="synthetic.npz: phase insertion_approach spans"):
+        segment_task(
+            demo, detector=lambda d: np.array([[grasp + 1, grasp + 5]]), approach_rule="height"
+        )
 
 
 def test_no_ground_truth_is_an_error():

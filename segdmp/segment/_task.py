@@ -244,7 +244,8 @@ def segment_task(
     if approach_rule == "path":
         approach = retreat_along_path(demo.position_m, end, approach_distance_m)
     else:
-        approach = retreat_vertically(demo.position_m, end, approach_distance_m, lift_end)
+        # an insertion inside the lift leaves no insertion approach: the check below says so
+        approach = retreat_vertically(demo.position_m, end, approach_distance_m, min(lift_end, end))
     bounds = {
         "initial_approach": (0, grasp),
         "pickup": (grasp, lift_end),

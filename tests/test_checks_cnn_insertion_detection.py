@@ -146,3 +146,54 @@ def test_hysteresis_wrong_answers_fail_with_hints():
     assert "plain threshold" in plain.hint
     low = nb04.check_hysteresis_switch(lambda s, on, off: s > off)
     assert "above `off`" in low.message
+
+
+def _student_iou(predicted, true):
+    overlap = max(0, min(predicted[1], true[1]) - max(predicted[0], true[0]))
+    return overlap / ((predicted[1] - predicted[0]) + (true[1] - true[0]) - overlap)
+
+
+def test_iou_reference_and_a_student_answer_pass():
+    assert nb04.check_segment_iou(nb04.reference_segment_iou).passed
+    result = nb04.check_segment_iou(_student_iou)
+    assert result.passed and str(result).startswith("PASSED"), str(result)
+
+
+def test_iou_mistakes_are_named():
+    named = {
+        "paper_rule": "paper's rule",
+        "over_predicted": "predicted segment's length",
+        "over_sum": "counted twice",
+        "unclipped": "negative IoU",
+        "inclusive_end": "off by one",
+    }
+    for kind, words in named.items():
+        result = nb04.check_segment_iou(nb04._iou_variant(kind))
+        assert result.status == "failed" and words in result.message, (kind, str(result))
+    other = nb04.check_segment_iou(lambda p, t: 0.5)
+    assert other.status == "failed" and "expected" in other.message and other.hint
+
+
+def test_iou_cases_tell_every_mistake_from_the_answer():
+    # each wrong version differs from the reference on at least one case
+    for kind in nb04._IOU_MISTAKES:
+        variant = nb04._iou_variant(kind)
+        assert any(
+            abs(variant(p, t) - nb04.reference_segment_iou(p, t)) > 1e-6 for p, t in nb04._IOU_CASES
+        ), kind
+
+
+@settings(deadline=None, max_examples=60)
+@given(
+    a=st.integers(0, 500),
+    la=st.integers(1, 500),
+    c=st.integers(0, 500),
+    lc=st.integers(1, 500),
+)
+def test_iou_reference_is_symmetric_and_at_most_the_paper_ratio(a, la, c, lc):
+    predicted, true = (a, a + la), (c, c + lc)
+    iou = nb04.reference_segment_iou(predicted, true)
+    assert 0.0 <= iou <= 1.0
+    assert iou == nb04.reference_segment_iou(true, predicted)
+    paper = max(0, min(a + la, c + lc) - max(a, c)) / lc
+    assert iou <= paper + 1e-12  # the union is at least the true segment

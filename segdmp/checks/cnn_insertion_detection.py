@@ -5,7 +5,13 @@ from __future__ import annotations
 import numpy as np
 
 from segdmp.checks._core import Mismatch, checker
-from segdmp.cnn import NEGATIVE_COVERAGE, POSITIVE_COVERAGE, insertion_coverage, window_labels
+from segdmp.cnn import (
+    NEGATIVE_COVERAGE,
+    POSITIVE_COVERAGE,
+    insertion_coverage,
+    intersection_over_union,
+    window_labels,
+)
 
 __all__ = [
     "check_window_label",
@@ -13,6 +19,8 @@ __all__ = [
     "window_label_cases",
     "check_hysteresis_switch",
     "reference_hysteresis_switch",
+    "check_segment_iou",
+    "reference_segment_iou",
 ]
 
 
@@ -282,3 +290,97 @@ def check_hysteresis_switch(hysteresis_switch) -> str:
             "otherwise unchanged",
         )
     return f"the switch matches the library's baseline rule on {len(_hysteresis_cases())} signals"
+
+
+def reference_segment_iou(predicted, true) -> float:
+    """``|predicted ∩ true| / |predicted ∪ true|`` of two ``[start, end)`` sample ranges.
+
+    The library's :func:`segdmp.cnn.intersection_over_union` for one pair.
+    """
+    return float(intersection_over_union(np.array([predicted]), np.array([true]))[0, 0])
+
+
+# (predicted, true): nested both ways, shifted, touching, disjoint, identical, one sample long
+_IOU_CASES = (
+    ((100, 300), (150, 250)),
+    ((150, 250), (100, 300)),
+    ((100, 200), (150, 350)),
+    ((0, 100), (100, 200)),
+    ((0, 50), (400, 500)),
+    ((20, 80), (20, 80)),
+    ((0, 1000), (600, 1100)),
+    ((7, 8), (0, 10)),
+)
+
+
+def _iou_variant(kind: str):
+    """Wrong versions students write, to name the mistake."""
+
+    def iou(predicted, true):
+        (a, b), (c, d) = predicted, true
+        inclusive = 1 if kind == "inclusive_end" else 0
+        overlap = min(b, d) - max(a, c) + inclusive
+        if kind != "unclipped":
+            overlap = max(0, overlap)
+        if kind == "paper_rule":
+            return overlap / (d - c + inclusive)
+        if kind == "over_predicted":
+            return overlap / (b - a + inclusive)
+        if kind == "over_sum":
+            return overlap / ((b - a) + (d - c))
+        return overlap / ((b - a + inclusive) + (d - c + inclusive) - overlap)
+
+    return iou
+
+
+_IOU_MISTAKES = {
+    "paper_rule": (
+        "you divide the overlap by the true insertion's length: that is the paper's rule",
+        "IoU divides by the UNION, |predicted| + |true| - overlap: a prediction much longer than "
+        "the insertion covers all of it (the paper's ratio 1) but has a small IoU",
+    ),
+    "over_predicted": (
+        "you divide the overlap by the predicted segment's length",
+        "IoU divides by the union, |predicted| + |true| - overlap, so that too long and too "
+        "short both cost",
+    ),
+    "over_sum": (
+        "you divide by |predicted| + |true|: the overlap is counted twice there",
+        "the union is |predicted| + |true| - overlap",
+    ),
+    "unclipped": (
+        "two segments that do not meet give a negative IoU",
+        "the overlap is max(0, min(end_p, end_t) - max(start_p, start_t))",
+    ),
+    "inclusive_end": (
+        "the ends are off by one",
+        "[start, end) is half-open: it holds end - start samples, and [0, 100) and [100, 200) "
+        "do not overlap",
+    ),
+}
+
+
+@checker("the IoU of two segments")
+def check_segment_iou(segment_iou) -> str:
+    """Check ``segment_iou(predicted, true)`` for ``(start, end)`` half-open sample ranges."""
+    results = []
+    for predicted, true in _IOU_CASES:
+        got = segment_iou(predicted, true)
+        if got is None:
+            raise Mismatch("your function returned None", "return the IoU, a number in [0, 1]")
+        results.append(float(got))
+    want = [reference_segment_iou(p, t) for p, t in _IOU_CASES]
+    if np.allclose(results, want, rtol=0, atol=1e-9):
+        return f"matches segdmp.cnn.intersection_over_union on {len(_IOU_CASES)} pairs"
+    for kind, (message, hint) in _IOU_MISTAKES.items():
+        variant = _iou_variant(kind)
+        if np.allclose(results, [variant(p, t) for p, t in _IOU_CASES], rtol=0, atol=1e-9):
+            raise Mismatch(message, hint)
+    k = int(np.flatnonzero(~np.isclose(results, want, rtol=0, atol=1e-9))[0])
+    predicted, true = _IOU_CASES[k]
+    raise Mismatch(
+        f"predicted {list(predicted)}, true {list(true)}: expected {want[k]:.4f}, got "
+        f"{results[k]:.4f}",
+        "overlap = max(0, min(end_p, end_t) - max(start_p, start_t)); IoU = overlap / "
+        "((end_p - start_p) + (end_t - start_t) - overlap)",
+    )

@@ -168,3 +168,24 @@ def test_pipeline_with_the_approach_point_by_height():
     assert summary["approach_point_index"] == start
     assert z[start] - z[end] >= 0.05 > z[start + 1] - z[end]
     assert summary["success"], summary["execution"]
+
+
+def test_a_rigidly_moved_insertion_replays_its_contact():
+    # Notebook 07: with the insertion moved rigidly, condition (II) repeats (I) in this cell,
+    # because the simulated contact does not change when part and socket move together.
+    import numpy as np
+
+    from segdmp import sim
+    from segdmp.experiments import execute_primitive, learn_segmented_height
+    from segdmp.segment import segment_task
+
+    demo = sim.teach("usb", seed=0)
+    primitive = learn_segmented_height(demo, segment_task(demo))
+    here, _, _ = execute_primitive(primitive, "usb", np.zeros(3), seed=0)
+    moved, _, _ = execute_primitive(primitive, "usb", np.array([0.012, -0.007, 0.0]), seed=0)
+    assert here.success and moved.success
+    # the part in the fixture's frame, tick by tick from the first contact (measured: 14 um)
+    path_here, path_moved = np.asarray(here.insertion_path_m), np.asarray(moved.insertion_path_m)
+    assert len(path_here) == len(path_moved)
+    assert np.abs(path_here - path_moved).max() < 1e-4
+    assert abs(here.peak_force_N - moved.peak_force_N) < 1.0

@@ -189,3 +189,20 @@ def test_a_rigidly_moved_insertion_replays_its_contact():
     assert len(path_here) == len(path_moved)
     assert np.abs(path_here - path_moved).max() < 1e-4
     assert abs(here.peak_force_N - moved.peak_force_N) < 1.0
+
+
+def test_an_execution_with_a_compliant_grasp_records_it():
+    import numpy as np
+
+    from segdmp import sim
+    from segdmp.experiments import execute_primitive, learn_segmented_height
+    from segdmp.segment import segment_task
+
+    demo = sim.teach("usb", seed=0)
+    primitive = learn_segmented_height(demo, segment_task(demo))
+    stiff, _, _ = execute_primitive(primitive, "usb", np.zeros(3), seed=0)
+    compliant, _, _ = execute_primitive(
+        primitive, "usb", np.zeros(3), seed=0, grasp=sim.GraspModel(20.0)
+    )
+    assert stiff.recording.metadata["grasp"] == {"force_limit_N": None}
+    assert compliant.recording.metadata["grasp"] == {"force_limit_N": 20.0}

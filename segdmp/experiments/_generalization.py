@@ -86,6 +86,7 @@ def execute_primitive(
     seed: int = 0,
     controller="track",
     force_control_from: str = "insertion",
+    grasp=None,
 ):
     """Generalize ``primitive`` to the moved target, run it in the cell, measure the insertion.
 
@@ -98,6 +99,8 @@ def execute_primitive(
     acts (its insertion window): ``"insertion"`` (default, the paper) or an earlier one, e.g.
     ``"insertion_approach"``, so that a contact the moved approach makes before the insertion
     begins meets force control (and a search) instead of stiff position control.
+    ``grasp``: a :class:`segdmp.sim.GraspModel` (default the stiff grasp), e.g. a compliant one
+    that gives way above a force.
 
     Returns
     -------
@@ -129,6 +132,7 @@ def execute_primitive(
         seed=seed,
         insertion_window_s=controlled_s,
         controller=controller,
+        grasp=grasp,
     )
     recording = outcome.recording
     executed = np.zeros((0, 3))

@@ -151,6 +151,7 @@ def execute(
         "goal_yaw_rad": config.goal_yaw_rad,
         "controller": name,
         "force_control": None if coupling is None else dataclasses.asdict(coupling),
+        "grasp": dataclasses.asdict(config.grasp),
     }
     cell = Cell(config)
     try:

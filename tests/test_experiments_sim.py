@@ -170,19 +170,38 @@ def test_pipeline_with_the_approach_point_by_height():
     assert summary["success"], summary["execution"]
 
 
-def test_a_rigidly_moved_insertion_replays_its_contact():
+@pytest.fixture(scope="module")
+def usb_height_primitive():
+    from segdmp import sim
+    from segdmp.experiments import learn_segmented_height
+    from segdmp.segment import segment_task
+
+    demo = sim.teach("usb", seed=0)
+    return learn_segmented_height(demo, segment_task(demo))
+
+
+@pytest.fixture(scope="module")
+def usb_height_at_its_goal(usb_height_primitive):
+    import numpy as np
+
+    from segdmp.experiments import execute_primitive
+
+    return execute_primitive(usb_height_primitive, "usb", np.zeros(3), seed=0)[0]
+
+
+def test_a_rigidly_moved_insertion_replays_its_contact(
+    usb_height_primitive, usb_height_at_its_goal
+):
     # Notebook 07: with the insertion moved rigidly, condition (II) repeats (I) in this cell,
     # because the simulated contact does not change when part and socket move together.
     import numpy as np
 
-    from segdmp import sim
-    from segdmp.experiments import execute_primitive, learn_segmented_height
-    from segdmp.segment import segment_task
+    from segdmp.experiments import execute_primitive
 
-    demo = sim.teach("usb", seed=0)
-    primitive = learn_segmented_height(demo, segment_task(demo))
-    here, _, _ = execute_primitive(primitive, "usb", np.zeros(3), seed=0)
-    moved, _, _ = execute_primitive(primitive, "usb", np.array([0.012, -0.007, 0.0]), seed=0)
+    here = usb_height_at_its_goal
+    moved, _, _ = execute_primitive(
+        usb_height_primitive, "usb", np.array([0.012, -0.007, 0.0]), seed=0
+    )
     assert here.success and moved.success
     # the part in the fixture's frame, tick by tick from the first contact (measured: 14 um)
     path_here, path_moved = np.asarray(here.insertion_path_m), np.asarray(moved.insertion_path_m)
@@ -191,18 +210,16 @@ def test_a_rigidly_moved_insertion_replays_its_contact():
     assert abs(here.peak_force_N - moved.peak_force_N) < 1.0
 
 
-def test_an_execution_with_a_compliant_grasp_records_it():
+def test_an_execution_with_a_compliant_grasp_records_it(
+    usb_height_primitive, usb_height_at_its_goal
+):
     import numpy as np
 
     from segdmp import sim
-    from segdmp.experiments import execute_primitive, learn_segmented_height
-    from segdmp.segment import segment_task
+    from segdmp.experiments import execute_primitive
 
-    demo = sim.teach("usb", seed=0)
-    primitive = learn_segmented_height(demo, segment_task(demo))
-    stiff, _, _ = execute_primitive(primitive, "usb", np.zeros(3), seed=0)
     compliant, _, _ = execute_primitive(
-        primitive, "usb", np.zeros(3), seed=0, grasp=sim.GraspModel(20.0)
+        usb_height_primitive, "usb", np.zeros(3), seed=0, grasp=sim.GraspModel(20.0)
     )
-    assert stiff.recording.metadata["grasp"] == {"force_limit_N": None}
+    assert usb_height_at_its_goal.recording.metadata["grasp"] == {"force_limit_N": None}
     assert compliant.recording.metadata["grasp"] == {"force_limit_N": 20.0}

@@ -6,8 +6,10 @@ Run: ``OMP_NUM_THREADS=1 .venv/bin/python bench/replay_success.py [--seeds N] [-
 For every insertion workpiece and demonstrator seeds ``0 .. N-1`` (default styles), a simulated
 human teaches the task (``segdmp.sim.teach``; with ``--demos DIR`` the demonstrations are kept
 there and taught only when missing) and the recorded TCP path and gripper events are replayed
-at the original goal twice: stiff (``force_control=False``) and with the default force
-P-controller of eqs. 13-14 in the insertion (``force_control=True``). A run succeeds when the part
+at the original goal three times: stiff (``force_control=False``), with the default force
+P-controller of eqs. 13-14 in the insertion (``force_control=True``), and with that controller
+and an :class:`segdmp.sim.InsertionGuard` slowing the path's clock while the part pushes back
+(``controller="guarded-force-control"``). A run succeeds when the part
 is seated and its contact force never exceeded ``segdmp.sim.PART_FORCE_LIMIT_N`` (above it the
 cell stops and the run fails as ``force_limit``). One table: per workpiece and method, successes,
 the largest and the median peak contact force, and the failures; the teaching peaks beside them.
@@ -25,7 +27,11 @@ from pathlib import Path
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 TASKS = ("usb", "usb-b", "pipe", "ring", "square-peg")
-METHODS = (("stiff", False), ("force control", True))
+METHODS = (
+    ("stiff", False, "track"),
+    ("force control", True, "track"),
+    ("guarded", True, "guarded-force-control"),
+)
 
 
 def _demo(task: str, seed: int, folder: str | None):
@@ -51,8 +57,8 @@ def _one(item: tuple[str, int, str | None]) -> list[tuple]:
     demo = _demo(task, seed, folder)
     taught = demo.metadata["outcome"]
     rows = []
-    for method, force_control in METHODS:
-        outcome = sim.replay(demo, force_control=force_control)
+    for method, force_control, controller in METHODS:
+        outcome = sim.replay(demo, force_control=force_control, controller=controller)
         rows.append(
             (
                 task,
@@ -100,7 +106,7 @@ def main() -> int:
     )
     for task in TASKS:
         taught = sorted(r[7] for r in results if r[0] == task and r[2] == METHODS[0][0])
-        for method, _ in METHODS:
+        for method, _, _ in METHODS:
             rows = [r for r in results if r[0] == task and r[2] == method]
             ok = sum(r[3] for r in rows)
             peaks = [r[5] for r in rows]
@@ -109,7 +115,7 @@ def main() -> int:
                 f"{task:<11}{method:<15}{ok:>5}/{len(rows):<3}{max(peaks):>8.1f}"
                 f"{statistics.median(peaks):>10.1f}{taught[-1]:>9.1f} max  {failures}"
             )
-    for method, _ in METHODS:
+    for method, _, _ in METHODS:
         rows = [r for r in results if r[2] == method]
         ok = sum(r[3] for r in rows)
         peaks = [r[5] for r in rows]

@@ -6,6 +6,8 @@ import dataclasses
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from segdmp import quaternion, sim
 from segdmp.data import Demonstration
@@ -253,3 +255,166 @@ def test_ringing_is_the_rms_force_step_inside_the_window_only():
     assert sim.force_ringing_N(recording, (50.0, 60.0)) == 0.0
     with pytest.raises(ValueError, match="force_N"):
         sim.force_ringing_N(dataclasses.replace(recording, force_N=None), (0.0, 1.0))
+
+
+# -- the insertion guard: a clock that waits for the part ------------------------------------
+_SPEEDS = st.floats(0.0, 1.0, allow_nan=False)
+_FORCES = st.floats(-200.0, 200.0, allow_nan=False)
+
+
+@given(speed=_SPEEDS, force=_FORCES, other=_FORCES)
+def test_the_guard_caps_the_speed_and_slows_with_the_push(speed, force, other):
+    guard = sim.InsertionGuard()
+    rate = guard.clock_rate(speed, force)
+    assert 0.0 <= rate <= 1.0
+    assert rate * speed <= guard.max_speed_mps * (1.0 + 1e-12)
+    if abs(force) >= guard.stop_force_N:
+        assert rate == 0.0
+    if abs(force) <= guard.slow_force_N and speed <= guard.max_speed_mps:
+        assert rate == 1.0
+    if abs(other) >= abs(force):
+        assert guard.clock_rate(speed, other) <= rate
+
+
+def test_the_guard_refuses_settings_that_cannot_work():
+    with pytest.raises(ValueError, match="max_speed_mps"):
+        sim.InsertionGuard(max_speed_mps=0.0)
+    with pytest.raises(ValueError, match="stop_force_N"):
+        sim.InsertionGuard(slow_force_N=30.0, stop_force_N=20.0)
+    with pytest.raises(ValueError, match="force limit"):
+        sim.InsertionGuard(stop_force_N=sim.PART_FORCE_LIMIT_N + 1.0)
+    with pytest.raises(ValueError, match="finite"):
+        sim.InsertionGuard(slow_force_N=float("nan"))
+    with pytest.raises(TypeError, match="number"):
+        sim.InsertionGuard(max_speed_mps="fast")
+    with pytest.raises(TypeError, match="InsertionGuard"):
+        sim.ForceControlled(_controller(np.zeros(3)).tracker, ForceCoupling(), guard=0.02)
+
+
+def _descent(n=100, speed_mps=0.01):
+    t = np.arange(n) / CONTROL_HZ
+    pos = np.column_stack([np.full(n, 0.45), np.zeros(n), 0.1 - speed_mps * t])
+    quat = np.tile(quaternion.from_matrix(TOOL_DOWN), (n, 1))
+    return sim.ReferenceTrajectory.of((t, pos, quat), [(0.2, "close")])
+
+
+def test_a_tracker_at_half_rate_interpolates_and_takes_twice_as_long():
+    reference = _descent()
+    full, half = sim.TrajectoryTracker(reference), sim.TrajectoryTracker(reference)
+    half.rate = 0.5
+    on_grid = [full.act(None) for _ in range(40)]
+    slowed = [half.act(None) for _ in range(80)]
+    for k, command in enumerate(on_grid):
+        assert np.array_equal(command.position_m, reference.position_m[k])  # bit for bit
+        assert np.array_equal(slowed[2 * k].position_m, reference.position_m[k])
+    midway = 0.5 * (reference.position_m[3] + reference.position_m[4])
+    np.testing.assert_allclose(slowed[7].position_m, midway, rtol=0, atol=1e-15)
+    assert half.clock_time_s == full.clock_time_s == reference.t_s[40]
+    # the event at 0.2 s falls due at the same trajectory time, once
+    full_presses = [k for k, c in enumerate(on_grid) if c.gripper_closed]
+    half_presses = [k for k, c in enumerate(slowed) if c.gripper_closed]
+    assert full_presses == [25] and half_presses == [50]
+    with pytest.raises(ValueError, match=r"\[0, 1\]"):
+        half.rate = 1.5
+
+
+def _guarded(reference, push_N: float, ticks: int):
+    controller = sim.ForceControlled(
+        sim.TrajectoryTracker(reference), ForceCoupling(), np.zeros(3), guard=sim.InsertionGuard()
+    )
+    commands = []
+    for tick in range(ticks):
+        zeros = np.zeros(6)
+        wrench = np.array([0.0, 0.0, push_N, 0.0, 0.0, 0.0])
+        obs = Observation(
+            tick / CONTROL_HZ,
+            tick,
+            zeros,
+            zeros,
+            reference.position_m[0],
+            TOOL_DOWN,
+            np.eye(6),
+            zeros,
+            wrench,
+            True,
+        )
+        commands.append(controller.act(obs))
+    return controller, commands
+
+
+def test_the_guard_stops_the_clock_while_the_part_pushes_back():
+    reference = _descent()
+    stopped, _ = _guarded(reference, -30.0, 50)
+    assert stopped.tracker.clock_time_s == reference.t_s[0]
+    # a push between the thresholds: the clock runs at the interpolated rate
+    guard = sim.InsertionGuard()
+    slowed, _ = _guarded(reference, -17.5, 40)
+    assert slowed.tracker.clock_time_s == pytest.approx(40 * 0.5 / CONTROL_HZ)
+    free, _ = _guarded(reference, 0.0, 40)
+    assert free.tracker.clock_time_s == pytest.approx(40 / CONTROL_HZ)
+    # a plunge faster than the cap is followed at the cap
+    plunge = _descent(speed_mps=0.1)
+    capped, _ = _guarded(plunge, 0.0, 40)
+    expected = 40 * guard.max_speed_mps / 0.1 / CONTROL_HZ
+    assert capped.tracker.clock_time_s == pytest.approx(expected)
+
+
+def test_outside_its_window_the_guard_leaves_the_clock_alone():
+    reference = _descent()
+    controller = sim.ForceControlled(
+        sim.TrajectoryTracker(reference),
+        ForceCoupling(start_s=10.0),
+        np.zeros(3),
+        guard=sim.InsertionGuard(),
+    )
+    for tick in range(20):
+        zeros = np.zeros(6)
+        obs = Observation(
+            tick / CONTROL_HZ,
+            tick,
+            zeros,
+            zeros,
+            reference.position_m[0],
+            TOOL_DOWN,
+            np.eye(6),
+            zeros,
+            np.array([0.0, 0.0, -50.0, 0.0, 0.0, 0.0]),
+            True,
+        )
+        controller.act(obs)
+    assert controller.tracker.clock_time_s == pytest.approx(20 / CONTROL_HZ)
+
+
+@pytest.mark.slow
+def test_the_guard_keeps_a_replay_that_meets_a_recorded_plunge_off_the_force_limit():
+    # pipe seed 3: the part stuck on the rim at 35 N in the teaching, then gave way, and the
+    # recorded path plunges at over 100 mm/s; eq. 13 alone follows the plunge into a part that
+    # has not given way and the cell stops at the force limit
+    demo = sim.teach("pipe", seed=3)
+    start, end = sim.insertion_window_of(demo)
+    inside = (demo.t_s >= start) & (demo.t_s <= end)
+    step_mps = np.linalg.norm(np.diff(demo.position_m[inside], axis=0), axis=1) * CONTROL_HZ
+    assert step_mps.max() > 0.1
+    plain = sim.replay(demo)
+    guarded = sim.replay(demo, controller="guarded-force-control")
+    assert plain.failure == "force_limit", plain.to_dict()
+    assert guarded.failure != "force_limit", guarded.to_dict()
+    assert guarded.peak_force_N < sim.PART_FORCE_LIMIT_N
+    assert guarded.recording.metadata["controller"] == "guarded-force-control"
+    assert guarded.recording.metadata["guard"] == dataclasses.asdict(sim.InsertionGuard())
+    assert "guard" not in plain.recording.metadata
+
+
+def test_the_guarded_controller_is_force_control():
+    t = np.arange(50) / CONTROL_HZ
+    pos = np.tile([0.45, 0.15, 0.1], (50, 1))
+    quat = np.tile(quaternion.from_matrix(TOOL_DOWN), (50, 1))
+    with pytest.raises(ValueError, match="force_control=False"):
+        sim.execute(
+            (t, pos, quat),
+            task="usb",
+            force_control=False,
+            controller="guarded-force-control",
+            insertion_window_s=(0.1, 0.3),
+        )
+    assert "guarded-force-control" in sim.CONTROLLERS

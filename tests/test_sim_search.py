@@ -193,7 +193,9 @@ def test_the_searches_are_listed_by_the_cli():
         text=True,
     )
     assert listed.returncode == 0, listed.stderr
-    assert {"spiral-search", "tilt-search", "force-control"} <= set(listed.stdout.split())
+    assert {"spiral-search", "tilt-search", "force-control", "guarded-force-control"} <= set(
+        listed.stdout.split()
+    )
 
 
 # -- in the cell ------------------------------------------------------------------------------

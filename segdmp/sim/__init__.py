@@ -23,9 +23,11 @@ watch the ground truth (:class:`OutcomeMonitor` the contact, peak force, path an
 :class:`GroundTruthLabels` the task phases and the insertion), and the outcome is judged at the
 end. The simulated human is one controller (:class:`HumanTeacher`), the trajectory tracker
 another (:class:`TrajectoryTracker`), the force P-controller a wrapper around it
-(:class:`ForceControlled`). When an insertion stalls on the rim, :class:`SpiralSearch` and
-:class:`TiltSearch` (``--controller spiral-search`` / ``tilt-search``) search for the hole under
-force control on top of it (:class:`StallDetector` says when).
+(:class:`ForceControlled`), optionally with an :class:`InsertionGuard` that slows the path's
+clock while the part pushes back (``--controller guarded-force-control``). When an insertion
+stalls on the rim, :class:`SpiralSearch` and :class:`TiltSearch` (``--controller
+spiral-search`` / ``tilt-search``) search for the hole under force control on top of it
+(:class:`StallDetector` says when).
 
 Writing a controller
 --------------------
@@ -79,6 +81,7 @@ from segdmp.sim._controllers import (
     WINDOW_LEAD_S,
     ControllerFactory,
     ForceControlled,
+    InsertionGuard,
     ReferenceTrajectory,
     TrajectoryTracker,
     controller_factory,
@@ -86,6 +89,7 @@ from segdmp.sim._controllers import (
     force_controlled,
     force_loop_gain,
     force_ringing_N,
+    guarded_force_control,
     register_controller,
     tcp_stiffness,
 )
@@ -141,12 +145,14 @@ __all__ = [
     "HumanTeacher",
     "TrajectoryTracker",
     "ForceControlled",
+    "InsertionGuard",
     "ReferenceTrajectory",
     "ControllerFactory",
     "CONTROLLERS",
     "register_controller",
     "controller_factory",
     "force_controlled",
+    "guarded_force_control",
     "StallDetector",
     "SpiralSearch",
     "TiltSearch",

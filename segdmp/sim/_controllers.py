@@ -10,6 +10,7 @@ wraps it with the paper's force P-controller (eqs. 13-14). A controller *factory
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 from collections.abc import Callable, Sequence
 
@@ -29,12 +30,14 @@ __all__ = [
     "WINDOW_LEAD_S",
     "ReferenceTrajectory",
     "TrajectoryTracker",
+    "InsertionGuard",
     "ForceControlled",
     "ControllerFactory",
     "CONTROLLERS",
     "register_controller",
     "controller_factory",
     "force_controlled",
+    "guarded_force_control",
     "tcp_stiffness",
     "filter_factor",
     "force_loop_gain",
@@ -190,22 +193,52 @@ class TrajectoryTracker:
 
     ``reset`` puts the arm at rest at the first pose (damped-least-squares IK from the home
     pose) and lets it settle for 0.2 s; then one pose per tick, the last one held for
-    ``settle_s``. While ``held`` is True the clock stands: every tick repeats the current pose
-    and no gripper event falls due (a search wrapper holds the reference while it searches).
-    ``target_position_m`` is the reference position of the last tick (before any wrapper
-    shifted it).
+    ``settle_s``. The trajectory's clock advances by ``rate`` ticks per tick (1 unless a
+    wrapper slows it, as :class:`InsertionGuard` does; between grid samples the pose is
+    interpolated, positions linearly and quaternions normalised linearly). While ``held`` is
+    True the clock stands: every tick repeats the current pose and no gripper event falls due
+    (a search wrapper holds the reference while it searches). ``target_position_m`` is the
+    reference position of the last tick (before any wrapper shifted it).
     """
 
     def __init__(self, reference: ReferenceTrajectory) -> None:
         self.reference = reference
         self._n = len(reference.t_s) + int(round(reference.settle_s * CONTROL_HZ))
-        self._k = 0
+        self._reset_clock()
+        self.target_position_m = reference.position_m[0]
+
+    def _reset_clock(self) -> None:
+        self._clock = 0.0  # grid ticks of the trajectory elapsed; fractional when slowed
+        self._ticks = 0
         self._event = 0
         self._press: bool | None = None
         self._press_tick = -1
-        self.trajectory_time_s = float(reference.t_s[0])
-        self.target_position_m = reference.position_m[0]
+        self._rate = 1.0
+        self.trajectory_time_s = float(self.reference.t_s[0])
         self.held = False
+
+    @property
+    def rate(self) -> float:
+        """Grid ticks the trajectory's clock advances per control tick, in [0, 1]."""
+        return self._rate
+
+    @rate.setter
+    def rate(self, value: float) -> None:
+        value = float(value)
+        if not 0.0 <= value <= 1.0:
+            raise ValueError(f"the tracker's clock rate must be in [0, 1], got {value}")
+        self._rate = value
+
+    @property
+    def clock_time_s(self) -> float:
+        """The trajectory time of the pose the next tick commands."""
+        return float(self.reference.t_s[0] + self._clock / CONTROL_HZ)
+
+    def reference_speed_mps(self) -> float:
+        """Speed of the reference path at the clock (the grid step there), m/s."""
+        position = self.reference.position_m
+        i = min(int(self._clock), len(position) - 2)
+        return float(np.linalg.norm(position[i + 1] - position[i]) * CONTROL_HZ)
 
     def reset(self, cell: Cell) -> np.ndarray:
         ref = self.reference
@@ -213,42 +246,117 @@ class TrajectoryTracker:
         cell.reset_arm(q_start)
         for _ in range(int(START_SETTLE_S * CONTROL_HZ)):
             cell.step(q_start)
-        self._k = 0
-        self._event = 0
-        self._press_tick = -1
-        self.held = False
+        self._reset_clock()
         return q_start
 
     def done(self) -> bool:
-        return self._k >= self._n
-
-    def _tick_time_s(self) -> float:
-        return self.reference.t_s[0] + self._k / CONTROL_HZ
+        return self._clock >= self._n
 
     def scheduled_gripper(self) -> bool | None:
         """The gripper event due at this tick (the last one, if several), or None: pressed at
         the start of the tick, before the robot senses it."""
         if self.held:
             return None
-        if self._press_tick != self._k:
-            t_k = self._tick_time_s()
+        if self._press_tick != self._ticks:
+            t_k = self.clock_time_s
             events = self.reference.gripper_events
             self._press = None
             while self._event < len(events) and events[self._event].t_s <= t_k + 1e-9:
                 self._press = events[self._event].closes
                 self._event += 1
-            self._press_tick = self._k
+            self._press_tick = self._ticks
         return self._press
 
+    def _pose_at_clock(self) -> tuple[np.ndarray, np.ndarray]:
+        ref = self.reference
+        last = len(ref.t_s) - 1
+        i = min(int(self._clock), last)
+        frac = self._clock - i if i < last else 0.0
+        if frac == 0.0:
+            return ref.position_m[i], ref.rotation[i]
+        position = (1.0 - frac) * ref.position_m[i] + frac * ref.position_m[i + 1]
+        q0, q1 = ref.quaternion_wxyz[i], ref.quaternion_wxyz[i + 1]
+        q = (1.0 - frac) * q0 + frac * (q1 if np.dot(q0, q1) >= 0.0 else -q1)
+        return position, quaternion.to_matrix(q / np.linalg.norm(q))
+
     def act(self, observation: Observation) -> Command:
-        ref, k = self.reference, self._k
-        i = min(k, len(ref.t_s) - 1)
-        self.trajectory_time_s = self._tick_time_s()
+        self.trajectory_time_s = self.clock_time_s
         press = self.scheduled_gripper()
+        position, rotation = self._pose_at_clock()
         if not self.held:
-            self._k += 1
-        self.target_position_m = ref.position_m[i]
-        return Command(ref.position_m[i], ref.rotation[i], gripper_closed=press)
+            self._clock += self._rate
+        self._ticks += 1
+        self.target_position_m = position
+        return Command(position, rotation, gripper_closed=press)
+
+
+@dataclasses.dataclass(frozen=True)
+class InsertionGuard:
+    """Slow the trajectory's clock in the insertion so the reference cannot run ahead of a part
+    that does not move: a speed cap and a phase stop on the push.
+
+    Each tick of the force-controlled window the tracker's clock advances at
+
+    ``rate = min(1, v_max / |v_ref|) * clip((F_stop - |F_z|) / (F_stop - F_slow), 0, 1)``
+
+    grid ticks per tick, with ``v_ref`` the reference path's speed at the clock and ``F_z``
+    the wrist force along the tool's z axis (the push along the part's axis, unfiltered, so
+    the stop acts in the tick the push rises). It is the phase stopping of Ijspeert et al.
+    (2013, *Neural Computation* 25(2)), which slows a DMP's phase while the tracking error is
+    large, driven here by the contact force: below ``slow_force_N`` the path runs at its own
+    speed (capped at ``max_speed_mps``), above ``stop_force_N`` it waits, in between it slows.
+
+    Why. A demonstration whose part stuck on the rim and then gave way records that release
+    as a plunge of several millimetres in a few ticks (the pipe taught with seed 3 stuck at
+    35 N, then its TCP dropped 8 mm at up to 130 mm/s); a replay whose part has not given way
+    yet follows the plunge into the rim, and eq. 13 alone lets the force rise towards the
+    reference's lead over ``K_F`` (8 mm over 8e-5 m/N is 100 N): that replay stops at the
+    force limit.
+    With the guard the push stays near ``stop_force_N``; a part that still does not move ends
+    as ``stuck_on_rim`` or ``jammed``, not at the force limit. ``bench/replay_success.py``
+    measures what it changes.
+
+    Parameters
+    ----------
+    max_speed_mps : float
+        The reference's top speed in the window, m/s (default 20 mm/s: the simulated
+        teacher descends at 4-8 mm/s).
+    slow_force_N, stop_force_N : float
+        The push at which the clock starts to slow, and at which it stops, N
+        (``0 <= slow_force_N < stop_force_N <= PART_FORCE_LIMIT_N``).
+    """
+
+    max_speed_mps: float = 0.02
+    slow_force_N: float = 10.0
+    stop_force_N: float = 25.0
+
+    def __post_init__(self) -> None:
+        from segdmp.sim._outcome import PART_FORCE_LIMIT_N
+
+        for name in ("max_speed_mps", "slow_force_N", "stop_force_N"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
+                raise TypeError(f"InsertionGuard.{name} must be a number, got {value!r}")
+            if not math.isfinite(value):
+                raise ValueError(f"InsertionGuard.{name} must be finite, got {value}")
+        if not 0.0 < self.max_speed_mps <= 1.0:
+            raise ValueError(
+                f"InsertionGuard.max_speed_mps = {self.max_speed_mps}: must be in (0, 1] m/s"
+            )
+        if not 0.0 <= self.slow_force_N < self.stop_force_N <= PART_FORCE_LIMIT_N:
+            raise ValueError(
+                f"InsertionGuard: need 0 <= slow_force_N < stop_force_N <= "
+                f"{PART_FORCE_LIMIT_N:g} N (the part force limit), got {self.slow_force_N} "
+                f"and {self.stop_force_N}"
+            )
+
+    def clock_rate(self, reference_speed_mps: float, axial_force_N: float) -> float:
+        """The clock's rate for a reference speed (m/s) and a push along the tool axis (N)."""
+        speed = abs(float(reference_speed_mps))
+        rate = 1.0 if speed <= self.max_speed_mps else self.max_speed_mps / speed
+        span = self.stop_force_N - self.slow_force_N
+        give = (self.stop_force_N - abs(float(axial_force_N))) / span
+        return float(rate * min(1.0, max(0.0, give)))
 
 
 class ForceControlled:
@@ -263,7 +371,9 @@ class ForceControlled:
     (:meth:`segdmp.dmp.ForceCoupling.offset`). A lateral force at the part's tip then moves
     the part sideways without tilting it, and a torque about the tip turns it about the tip,
     the remote-compliance-centre behaviour the teaching admittance has too. After the window the
-    correction fades with the filter instead of jumping back.
+    correction fades with the filter instead of jumping back. With an :class:`InsertionGuard`
+    the tracker's clock slows and stops in the window while the part pushes back (past the
+    paper, which runs the trajectory on its own clock).
 
     Stability. In contact the target shift closes a loop through the arm's stiffness ``k``;
     against a rigid contact, with the filter's per-tick factor ``alpha = 1 - exp(-2 pi f_c T)``,
@@ -287,7 +397,10 @@ class ForceControlled:
         coupling: ForceCoupling,
         centre_in_tool_m=None,
         cutoff_hz: float | None = None,
+        guard: InsertionGuard | None = None,
     ) -> None:
+        if guard is not None and not isinstance(guard, InsertionGuard):
+            raise TypeError(f"guard must be an InsertionGuard or None, got {type(guard).__name__}")
         cutoff_hz = self.CUTOFF_HZ if cutoff_hz is None else float(cutoff_hz)
         if not np.isfinite(cutoff_hz) or not 0.0 < cutoff_hz <= CONTROL_HZ / 2:
             raise ValueError(
@@ -306,6 +419,7 @@ class ForceControlled:
         self.coupling = coupling
         self.centre_in_tool_m = centre
         self.cutoff_hz = cutoff_hz
+        self.guard = guard
         self._alpha = filter_factor(cutoff_hz)
         # the sensor's measuring origin seen from the centre, for the torque about the centre
         self._sensor_from_centre = -_robot.TCP_IN_SENSOR_M - centre
@@ -322,6 +436,14 @@ class ForceControlled:
         return self.tracker.scheduled_gripper()
 
     def act(self, observation: Observation) -> Command:
+        if self.guard is not None:
+            self.tracker.rate = (
+                self.guard.clock_rate(
+                    self.tracker.reference_speed_mps(), float(observation.wrench[2])
+                )
+                if self.coupling.active(self.tracker.clock_time_s)
+                else 1.0
+            )
         command = self.tracker.act(observation)
         if self.coupling.active(self.tracker.trajectory_time_s):
             wrench = np.asarray(observation.wrench, dtype=np.float64)
@@ -504,5 +626,24 @@ def force_controlled(
     return ForceControlled(TrajectoryTracker(reference), coupling, centre_in_tool_m, cutoff_hz)
 
 
+def guarded_force_control(
+    reference: ReferenceTrajectory,
+    coupling: ForceCoupling | None = None,
+    centre_in_tool_m=None,
+    cutoff_hz: float | None = None,
+    guard: InsertionGuard | None = None,
+) -> ForceControlled | TrajectoryTracker:
+    """As :func:`force_controlled`, with an :class:`InsertionGuard` (default settings when
+    None) slowing the trajectory's clock in the insertion window (``segdmp replay --controller
+    guarded-force-control``)."""
+    made = force_controlled(reference, coupling, centre_in_tool_m, cutoff_hz)
+    if isinstance(made, ForceControlled):
+        made.guard = InsertionGuard() if guard is None else guard
+        if not isinstance(made.guard, InsertionGuard):
+            raise TypeError(f"guard must be an InsertionGuard or None, got {guard!r}")
+    return made
+
+
 register_controller("track", TrajectoryTracker)
 register_controller("force-control", force_controlled)
+register_controller("guarded-force-control", guarded_force_control)

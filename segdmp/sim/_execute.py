@@ -26,6 +26,7 @@ from segdmp.sim._controllers import (
     TrajectoryTracker,
     controller_factory,
     force_controlled,
+    guarded_force_control,
 )
 from segdmp.sim._episode import run_episode
 from segdmp.sim._grasp import GraspModel
@@ -137,6 +138,13 @@ def execute(
         if force_control and factory in (TrajectoryTracker, force_controlled):
             made = force_controlled(reference, centre_in_tool_m=centre)
             name = "force-control" if isinstance(made, ForceControlled) else name
+        elif factory is guarded_force_control:
+            if not force_control:
+                raise ValueError(
+                    "the guarded-force-control controller is force control; it cannot run "
+                    "with force_control=False"
+                )
+            made = guarded_force_control(reference, centre_in_tool_m=centre)
         else:
             made = factory(reference)
     else:
@@ -153,6 +161,8 @@ def execute(
         "force_control": None if coupling is None else dataclasses.asdict(coupling),
         "grasp": dataclasses.asdict(config.grasp),
     }
+    if isinstance(made, ForceControlled) and made.guard is not None:
+        metadata["guard"] = dataclasses.asdict(made.guard)
     cell = Cell(config)
     try:
         metadata["scene"] = cell.scene

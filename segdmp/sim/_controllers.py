@@ -311,10 +311,12 @@ class InsertionGuard:
     35 N, then its TCP dropped 8 mm at up to 130 mm/s); a replay whose part has not given way
     yet follows the plunge into the rim, and eq. 13 alone lets the force rise towards the
     reference's lead over ``K_F`` (8 mm over 8e-5 m/N is 100 N): that replay stops at the
-    force limit.
-    With the guard the push stays near ``stop_force_N``; a part that still does not move ends
-    as ``stuck_on_rim`` or ``jammed``, not at the force limit. ``bench/replay_success.py``
-    measures what it changes.
+    force limit. With the guard the push stays near ``stop_force_N``, and a part that still
+    does not move mostly ends as ``stuck_on_rim`` or ``jammed`` instead. The force limit is
+    on the sum of the contact's normal forces, which a part wedged at the bore's entry makes
+    larger than the push it feels (about 50 N of contact at the 25 N stop for the pipe), so a
+    wedged replay can still reach it. ``bench/replay_success.py`` measures what the guard
+    changes.
 
     Parameters
     ----------

@@ -418,3 +418,31 @@ def test_the_guarded_controller_is_force_control():
             insertion_window_s=(0.1, 0.3),
         )
     assert "guarded-force-control" in sim.CONTROLLERS
+
+
+def test_past_the_last_pose_the_guard_lets_the_settle_run_out():
+    # a window that lasts beyond the path: a part pressed at the end cannot hold the episode
+    reference = _descent(n=20)
+    controller = sim.ForceControlled(
+        sim.TrajectoryTracker(reference), ForceCoupling(), np.zeros(3), guard=sim.InsertionGuard()
+    )
+    ticks = 0
+    while not controller.done() and ticks < 10_000:
+        zeros = np.zeros(6)
+        push = -50.0 if ticks >= 30 else 0.0
+        obs = Observation(
+            ticks / CONTROL_HZ,
+            ticks,
+            zeros,
+            zeros,
+            reference.position_m[-1],
+            TOOL_DOWN,
+            np.eye(6),
+            zeros,
+            np.array([0.0, 0.0, push, 0.0, 0.0, 0.0]),
+            True,
+        )
+        controller.act(obs)
+        ticks += 1
+    assert controller.done()
+    assert ticks == len(reference.t_s) + int(round(reference.settle_s * CONTROL_HZ))

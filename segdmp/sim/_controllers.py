@@ -439,11 +439,14 @@ class ForceControlled:
 
     def act(self, observation: Observation) -> Command:
         if self.guard is not None:
+            clock_s = self.tracker.clock_time_s
+            # past the path's last pose the settle runs on, so an episode always ends
+            guarding = self.coupling.active(clock_s) and clock_s < self.tracker.reference.t_s[-1]
             self.tracker.rate = (
                 self.guard.clock_rate(
                     self.tracker.reference_speed_mps(), float(observation.wrench[2])
                 )
-                if self.coupling.active(self.tracker.clock_time_s)
+                if guarding
                 else 1.0
             )
         command = self.tracker.act(observation)
@@ -638,11 +641,11 @@ def guarded_force_control(
     """As :func:`force_controlled`, with an :class:`InsertionGuard` (default settings when
     None) slowing the trajectory's clock in the insertion window (``segdmp replay --controller
     guarded-force-control``)."""
+    if guard is not None and not isinstance(guard, InsertionGuard):
+        raise TypeError(f"guard must be an InsertionGuard or None, got {guard!r}")
     made = force_controlled(reference, coupling, centre_in_tool_m, cutoff_hz)
     if isinstance(made, ForceControlled):
         made.guard = InsertionGuard() if guard is None else guard
-        if not isinstance(made.guard, InsertionGuard):
-            raise TypeError(f"guard must be an InsertionGuard or None, got {guard!r}")
     return made
 
 

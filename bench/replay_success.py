@@ -9,7 +9,9 @@ there and taught only when missing) and the recorded TCP path and gripper events
 at the original goal three times: stiff (``force_control=False``), with the default force
 P-controller of eqs. 13-14 in the insertion (``force_control=True``), and with that controller
 and an :class:`segdmp.sim.InsertionGuard` slowing the path's clock while the part pushes back
-(``controller="guarded-force-control"``). A run succeeds when the part
+(``controller="guarded-force-control"``), and with the guard and a search (spiral or tilt)
+that starts when the guarded insertion waits without progress (``--methods`` picks some of
+these). A run succeeds when the part
 is seated and its contact force never exceeded ``segdmp.sim.PART_FORCE_LIMIT_N`` (above it the
 cell stops and the run fails as ``force_limit``). One table: per workpiece and method, successes,
 the largest and the median peak contact force, and the failures; the teaching peaks beside them.
@@ -31,6 +33,8 @@ METHODS = (
     ("stiff", False, "track"),
     ("force control", True, "track"),
     ("guarded", True, "guarded-force-control"),
+    ("guarded spiral", True, "guarded-spiral-search"),
+    ("guarded tilt", True, "guarded-tilt-search"),
 )
 
 
@@ -50,14 +54,14 @@ def _demo(task: str, seed: int, folder: str | None):
     return demo
 
 
-def _one(item: tuple[str, int, str | None]) -> list[tuple]:
+def _one(item: tuple[str, int, str | None, tuple]) -> list[tuple]:
     from segdmp import sim
 
-    task, seed, folder = item
+    task, seed, folder, methods = item
     demo = _demo(task, seed, folder)
     taught = demo.metadata["outcome"]
     rows = []
-    for method, force_control, controller in METHODS:
+    for method, force_control, controller in methods:
         outcome = sim.replay(demo, force_control=force_control, controller=controller)
         rows.append(
             (
@@ -79,10 +83,13 @@ def main() -> int:
     parser.add_argument("--seeds", type=int, default=20)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--demos", default=None, help="folder to keep the demonstrations in")
+    names = [m[0].replace(" ", "-") for m in METHODS]
+    parser.add_argument("--methods", nargs="+", choices=names, default=names)
     args = parser.parse_args()
+    methods = tuple(m for m in METHODS if m[0].replace(" ", "-") in args.methods)
     if args.demos is not None:
         Path(args.demos).mkdir(parents=True, exist_ok=True)
-    work = [(task, seed, args.demos) for task in TASKS for seed in range(args.seeds)]
+    work = [(task, seed, args.demos, methods) for task in TASKS for seed in range(args.seeds)]
     results = []
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         for rows in pool.map(_one, work):
@@ -105,8 +112,8 @@ def main() -> int:
         f"{'teach peak N':>14}  failures (seed: reason, replay peak N)"
     )
     for task in TASKS:
-        taught = sorted(r[7] for r in results if r[0] == task and r[2] == METHODS[0][0])
-        for method, _, _ in METHODS:
+        taught = sorted(r[7] for r in results if r[0] == task and r[2] == methods[0][0])
+        for method, _, _ in methods:
             rows = [r for r in results if r[0] == task and r[2] == method]
             ok = sum(r[3] for r in rows)
             peaks = [r[5] for r in rows]
@@ -115,7 +122,7 @@ def main() -> int:
                 f"{task:<11}{method:<15}{ok:>5}/{len(rows):<3}{max(peaks):>8.1f}"
                 f"{statistics.median(peaks):>10.1f}{taught[-1]:>9.1f} max  {failures}"
             )
-    for method, _, _ in METHODS:
+    for method, _, _ in methods:
         rows = [r for r in results if r[2] == method]
         ok = sum(r[3] for r in rows)
         peaks = [r[5] for r in rows]
@@ -123,7 +130,7 @@ def main() -> int:
             f"{'all':<11}{method:<15}{ok:>5}/{len(rows):<3}{max(peaks):>8.1f}"
             f"{statistics.median(peaks):>10.1f}  ({100 * ok / len(rows):.1f} % success)"
         )
-    untaught = [r for r in results if not r[6] and r[2] == METHODS[0][0]]
+    untaught = [r for r in results if not r[6] and r[2] == methods[0][0]]
     if untaught:
         print(
             "teachings that did not seat the part:", ", ".join(f"{r[0]} {r[1]}" for r in untaught)

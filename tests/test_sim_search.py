@@ -132,6 +132,24 @@ def test_the_detector_never_fires_below_its_force_threshold(pushes, seed):
     assert not any(_feed(sim.StallDetector(force_N=20.0), pushes, depths, references))
 
 
+def test_a_guarded_wait_without_progress_is_a_stall_and_one_with_progress_is_not():
+    # the guard holds the reference's clock, so the reference does not lead: the wait stands in
+    n = 40
+    pushes, references = np.full(n, 25.0), np.full(n, 0.05)
+    stuck = np.full(n, 0.05)
+    detector = sim.StallDetector()
+    waits = [detector.update(k * T, 25.0, 0.05, 0.05, True) for k in range(n)]
+    assert not any(waits[: int(0.25 * CONTROL_HZ)]) and all(waits[int(0.25 * CONTROL_HZ) + 1 :])
+    assert not any(_feed(sim.StallDetector(), pushes, stuck, references))  # no wait, no lead
+    moving = 0.05 + 0.05 * np.arange(n) * T  # 50 mm/s: the part goes in
+    detector = sim.StallDetector()
+    assert not any(detector.update(k * T, 25.0, d, 0.05, True) for k, d in enumerate(moving))
+    # a wait that was not one throughout the dwell does not count
+    detector = sim.StallDetector()
+    flags = [k % 10 != 0 for k in range(n)]
+    assert not any(detector.update(k * T, 25.0, 0.05, 0.05, f) for k, f in enumerate(flags))
+
+
 def test_the_detector_refuses_bad_parameters():
     with pytest.raises(ValueError, match="dwell_s"):
         sim.StallDetector(dwell_s=0.0)
@@ -193,9 +211,14 @@ def test_the_searches_are_listed_by_the_cli():
         text=True,
     )
     assert listed.returncode == 0, listed.stderr
-    assert {"spiral-search", "tilt-search", "force-control", "guarded-force-control"} <= set(
-        listed.stdout.split()
-    )
+    assert {
+        "spiral-search",
+        "tilt-search",
+        "force-control",
+        "guarded-force-control",
+        "guarded-spiral-search",
+        "guarded-tilt-search",
+    } <= set(listed.stdout.split())
 
 
 # -- in the cell ------------------------------------------------------------------------------
@@ -245,3 +268,19 @@ def test_the_tilt_search_leaves_a_good_replay_alone_and_gives_up_cleanly(usb_dem
     assert notes["state"] == "gave_up" and notes["search_start_s"] is not None
     assert off.failure == "stuck_on_rim" and off.final_depth_m < -0.0005
     assert off.peak_force_N <= sim.PART_FORCE_LIMIT_N
+
+
+@pytest.mark.slow
+def test_a_guarded_tilt_search_frees_a_ring_that_wedged_at_the_bore_entry():
+    # ring seed 4: the guard keeps its replay off the force limit, but the ring wedges just past
+    # the 1 mm chamfer, tilted in the grasp, and the path waits; the wait without progress is the
+    # stall, and rocking the ring about its lower face frees it
+    demo = sim.teach("ring", seed=4)
+    guarded = sim.replay(demo, controller="guarded-force-control")
+    assert not guarded.success and guarded.failure != "force_limit", guarded.to_dict()
+    searched = sim.replay(demo, controller="guarded-tilt-search")
+    notes = _notes(searched)
+    assert searched.success, (searched.to_dict(), notes)
+    assert searched.peak_force_N <= sim.PART_FORCE_LIMIT_N
+    assert notes["search"] == "tilt-search" and notes["state"] == "found"
+    assert searched.recording.metadata["controller"] == "guarded-tilt-search"

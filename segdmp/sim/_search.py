@@ -34,6 +34,7 @@ from segdmp.sim._cell import Cell
 from segdmp.sim._controllers import (
     WINDOW_LEAD_S,
     ForceControlled,
+    InsertionGuard,
     ReferenceTrajectory,
     TrajectoryTracker,
     filter_factor,
@@ -49,7 +50,12 @@ __all__ = [
     "spiral_offsets",
     "spiral_search",
     "tilt_search",
+    "guarded_spiral_search",
+    "guarded_tilt_search",
 ]
+
+_WAITING_RATE = 0.05
+"""A guarded clock running slower than this counts as waiting for the part."""
 
 
 @dataclasses.dataclass
@@ -61,7 +67,8 @@ class StallDetector:
     - the push along the hole axis stayed above ``force_N`` (contact, not free space),
     - the part's depth advanced less than ``progress_m`` (no progress), and
     - the reference's depth advanced at least ``reference_lead_m`` (the plan expected progress;
-      a part pressed home at the seat, where the reference stands, is not a stall).
+      a part pressed home at the seat, where the reference stands, is not a stall), or an
+      :class:`~segdmp.sim.InsertionGuard` held the reference's clock throughout.
 
     Parameters
     ----------
@@ -98,24 +105,33 @@ class StallDetector:
     def reset(self) -> None:
         self._window.clear()
 
-    def update(self, t_s: float, push_N: float, depth_m: float, reference_depth_m: float) -> bool:
+    def update(
+        self,
+        t_s: float,
+        push_N: float,
+        depth_m: float,
+        reference_depth_m: float,
+        waiting: bool = False,
+    ) -> bool:
         """One tick: the time (s), the push along the axis (N, positive into the hole), the
-        part's and the reference's depth along the axis (m). True when stalled."""
+        part's and the reference's depth along the axis (m), and whether an
+        :class:`~segdmp.sim.InsertionGuard` is holding the reference's clock (it then stands
+        in for the reference's lead: the plan waits for the part instead of running ahead).
+        True when stalled."""
         if not push_N > self.force_N:
             self._window.clear()
             return False
         window = self._window
-        window.append((float(t_s), float(depth_m), float(reference_depth_m)))
+        window.append((float(t_s), float(depth_m), float(reference_depth_m), bool(waiting)))
         # keep exactly one sample at or before the dwell's start
         while len(window) > 1 and window[1][0] <= t_s - self.dwell_s + 1e-9:
             window.popleft()
-        t0, depth0, reference0 = window[0]
+        t0, depth0, reference0, _ = window[0]
         if t_s - t0 < self.dwell_s - 1e-9:
             return False
-        return (
-            depth_m - depth0 < self.progress_m
-            and reference_depth_m - reference0 >= self.reference_lead_m
-        )
+        led = reference_depth_m - reference0 >= self.reference_lead_m
+        waited = all(sample[3] for sample in window)
+        return depth_m - depth0 < self.progress_m and (led or waited)
 
 
 def spiral_offsets(
@@ -201,7 +217,10 @@ class _InsertionSearch:
         drop_m: float = 0.001,
         max_duration_s: float = 20.0,
         lift_m: float = 0.002,
+        guard: InsertionGuard | None = None,
     ) -> None:
+        if guard is not None and not isinstance(guard, InsertionGuard):
+            raise TypeError(f"guard must be an InsertionGuard or None, got {guard!r}")
         if reference.insertion_window_s is None:
             raise ValueError(f"{self.name}: the reference has no insertion window to search in")
         for label, value in (
@@ -226,10 +245,13 @@ class _InsertionSearch:
         self.max_duration_s = float(max_duration_s)
         self.lift_m = float(lift_m)
         self._alpha = filter_factor(ForceControlled.CUTOFF_HZ if cutoff_hz is None else cutoff_hz)
+        self.guard = guard
         self.inner: ForceControlled | None = None
         if self._centre_given is not None:
             # checks the centre now; reset builds it again with the same centre
-            self.inner = ForceControlled(self.tracker, self.coupling, self._centre_given, cutoff_hz)
+            self.inner = ForceControlled(
+                self.tracker, self.coupling, self._centre_given, cutoff_hz, guard
+            )
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -255,7 +277,9 @@ class _InsertionSearch:
         if centre is None:
             centre = compliance_centre_in_tool(cell.config.task)
         self.centre_in_tool_m = np.asarray(centre, dtype=np.float64)
-        self.inner = ForceControlled(self.tracker, self.coupling, centre, self.cutoff_hz)
+        self.inner = ForceControlled(
+            self.tracker, self.coupling, centre, self.cutoff_hz, self.guard
+        )
         self._reset_state()
         return self.inner.reset(cell)
 
@@ -294,7 +318,8 @@ class _InsertionSearch:
             active = self.coupling.active(self.tracker.trajectory_time_s)
             # the reference itself, not eq. 13's setpoint, which backs off as the push grows
             reference_depth = float(self.tracker.target_position_m @ axis)
-            if active and self.detector.update(t_s, self._push_N, depth, reference_depth):
+            waiting = self.guard is not None and self.tracker.rate < _WAITING_RATE
+            if active and self.detector.update(t_s, self._push_N, depth, reference_depth, waiting):
                 self._start(command, t_s, depth)
         elif self.state == "searching":
             # regulate the push: the held reference is deeper than the part
@@ -390,6 +415,9 @@ class SpiralSearch(_InsertionSearch):
         that counts as found (m, default 1 mm, over the 0.3-0.5 mm chamfers and the part's
         springing back when it leaves the rim); the search's time limit (s, default 20 s);
         how far a search that gave up lifts the part (m, default 2 mm).
+    guard : InsertionGuard or None
+        Slows the reference's clock while the part pushes back (None: the path runs on its
+        own clock, as the paper's does); a guarded wait without depth progress is a stall.
     """
 
     name = "spiral-search"
@@ -409,6 +437,7 @@ class SpiralSearch(_InsertionSearch):
         drop_m: float = 0.001,
         max_duration_s: float = 20.0,
         lift_m: float = 0.002,
+        guard: InsertionGuard | None = None,
     ) -> None:
         super().__init__(
             reference,
@@ -420,6 +449,7 @@ class SpiralSearch(_InsertionSearch):
             drop_m,
             max_duration_s,
             lift_m,
+            guard,
         )
         self.pitch_m = pitch_m
         self.speed_m_per_s = float(speed_m_per_s)
@@ -472,7 +502,7 @@ class TiltSearch(_InsertionSearch):
     Parameters
     ----------
     reference, coupling, centre_in_tool_m, cutoff_hz, detector, press_force_N, drop_m,
-    max_duration_s, lift_m
+    max_duration_s, lift_m, guard
         As :class:`SpiralSearch`.
     amplitude_rad : float
         ``A0``, rad (default 2 degrees: turned about the centre of the USB plug's 12 mm face,
@@ -504,6 +534,7 @@ class TiltSearch(_InsertionSearch):
         drop_m: float = 0.001,
         max_duration_s: float = 20.0,
         lift_m: float = 0.002,
+        guard: InsertionGuard | None = None,
     ) -> None:
         super().__init__(
             reference,
@@ -515,6 +546,7 @@ class TiltSearch(_InsertionSearch):
             drop_m,
             max_duration_s,
             lift_m,
+            guard,
         )
         for label, value in (
             ("amplitude_rad", amplitude_rad),
@@ -572,5 +604,22 @@ def tilt_search(reference: ReferenceTrajectory, **options) -> TiltSearch | Traje
     return TiltSearch(reference, **options)
 
 
+def guarded_spiral_search(reference: ReferenceTrajectory, **options):
+    """:func:`spiral_search` with an :class:`~segdmp.sim.InsertionGuard` (default settings
+    unless ``guard=`` is given): the path waits for a part that pushes back, and a wait without
+    progress counts as the stall (``segdmp replay --controller guarded-spiral-search``)."""
+    options.setdefault("guard", InsertionGuard())
+    return spiral_search(reference, **options)
+
+
+def guarded_tilt_search(reference: ReferenceTrajectory, **options):
+    """:func:`tilt_search` with an :class:`~segdmp.sim.InsertionGuard`, as
+    :func:`guarded_spiral_search` (``--controller guarded-tilt-search``)."""
+    options.setdefault("guard", InsertionGuard())
+    return tilt_search(reference, **options)
+
+
 register_controller("spiral-search", spiral_search)
 register_controller("tilt-search", tilt_search)
+register_controller("guarded-spiral-search", guarded_spiral_search)
+register_controller("guarded-tilt-search", guarded_tilt_search)

@@ -414,6 +414,26 @@ def test_the_height_methods_are_the_segmented_ones_with_the_approach_point_by_he
     assert searching.learn is learn_segmented_height and searching.execute is execute_with_search
 
 
+def test_the_guarded_search_method_runs_the_guarded_spiral_from_the_insertion_approach(
+    monkeypatch,
+):
+    from segdmp.experiments import _generalization, execute_with_guarded_search
+    from segdmp.experiments._task_primitive import learn_segmented_height
+
+    method = METHODS["segmented-height+guarded-search"]
+    assert method.learn is learn_segmented_height
+    assert method.execute is execute_with_guarded_search
+    seen = {}
+    monkeypatch.setattr(
+        _generalization, "execute_primitive", lambda *args, **kwargs: seen.update(kwargs)
+    )
+    execute_with_guarded_search(None, "usb", (0.0, 0.0, 0.0))
+    assert seen["controller"] == "guarded-spiral-search"
+    assert seen["force_control_from"] == "insertion_approach"
+    execute_with_guarded_search(None, "usb", (0.0, 0.0, 0.0), force_control=False)
+    assert seen["controller"] == "track"
+
+
 # -- the command line ----------------------------------------------------------------------------
 @pytest.mark.parametrize(
     ("argv", "expected"),

@@ -155,6 +155,25 @@ def execute_with_search(primitive, task, offset_m, yaw_rad=0.0, force_control=Tr
     )
 
 
+def execute_with_guarded_search(primitive, task, offset_m, yaw_rad=0.0, force_control=True, seed=0):
+    """As :func:`execute_with_search`, with an :class:`~segdmp.sim.InsertionGuard`: the
+    primitive's clock slows while the part pushes back (and its speed is capped at 20 mm/s
+    from the insertion approach on), and the spiral starts when the guarded path waits
+    without progress (``controller="guarded-spiral-search"``)."""
+    from segdmp.experiments._generalization import execute_primitive
+
+    return execute_primitive(
+        primitive,
+        task,
+        offset_m,
+        yaw_rad,
+        force_control=force_control,
+        seed=seed,
+        controller="guarded-spiral-search" if force_control else "track",
+        force_control_from="insertion_approach",
+    )
+
+
 METHODS: dict[str, Method] = {
     "regular": Method("regular", learn_regular),
     "segmented": Method("segmented", learn_segmented),
@@ -162,6 +181,9 @@ METHODS: dict[str, Method] = {
     "segmented-height": Method("segmented-height", learn_segmented_height),
     "segmented-height+search": Method(
         "segmented-height+search", learn_segmented_height, execute_with_search
+    ),
+    "segmented-height+guarded-search": Method(
+        "segmented-height+guarded-search", learn_segmented_height, execute_with_guarded_search
     ),
 }
 """The methods :func:`run_table2` knows by name; add a :class:`Method` to compare another."""

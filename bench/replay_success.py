@@ -1,7 +1,9 @@
 """How often does replaying a demonstration's own recorded path succeed, stiff and force-controlled?
 
 Run: ``OMP_NUM_THREADS=1 .venv/bin/python bench/replay_success.py [--seeds N] [--jobs J]``
-(``--demos DIR`` keeps the taught demonstrations there, so a second run only replays)
+(``--demos DIR`` keeps the taught demonstrations there, so a second run only replays;
+``--contact-breaking-threshold-m 0.001`` teaches and replays in a cell whose contacts let go
+of a part that has slid past them, see ``segdmp.sim.CellConfig``)
 
 For every insertion workpiece and demonstrator seeds ``0 .. N-1`` (default styles), a simulated
 human teaches the task (``segdmp.sim.teach``; with ``--demos DIR`` the demonstrations are kept
@@ -38,27 +40,28 @@ METHODS = (
 )
 
 
-def _demo(task: str, seed: int, folder: str | None):
+def _demo(task: str, seed: int, folder: str | None, contacts_m: float):
     from segdmp import sim
     from segdmp.data import Demonstration
 
+    config = sim.CellConfig(task, seed=seed, contact_breaking_threshold_m=contacts_m)
     if folder is None:
-        return sim.teach(task, seed=seed)
+        return sim.teach(config=config)
     path = Path(folder) / f"{task}-{seed}.npz"
     if path.is_file():
         demo = Demonstration.load(path)
-        if demo.metadata.get("task") == task and demo.metadata.get("seed") == seed:
+        if sim.CellConfig.from_metadata(demo.metadata) == config:
             return demo
-    demo = sim.teach(task, seed=seed)
+    demo = sim.teach(config=config)
     demo.save(path)
     return demo
 
 
-def _one(item: tuple[str, int, str | None, tuple]) -> list[tuple]:
+def _one(item: tuple[str, int, str | None, float, tuple]) -> list[tuple]:
     from segdmp import sim
 
-    task, seed, folder, methods = item
-    demo = _demo(task, seed, folder)
+    task, seed, folder, contacts_m, methods = item
+    demo = _demo(task, seed, folder, contacts_m)
     taught = demo.metadata["outcome"]
     rows = []
     for method, force_control, controller in methods:
@@ -85,11 +88,28 @@ def main() -> int:
     parser.add_argument("--demos", default=None, help="folder to keep the demonstrations in")
     names = [m[0].replace(" ", "-") for m in METHODS]
     parser.add_argument("--methods", nargs="+", choices=names, default=names)
+    parser.add_argument(
+        "--contact-breaking-threshold-m",
+        type=float,
+        default=None,
+        help="the cell's contact breaking threshold for teaching and replay, m (default: "
+        "Bullet's 0.02, the cell's default; 0.001 is segdmp.sim.CONTACT_BREAKING_THRESHOLD_M)",
+    )
     args = parser.parse_args()
+    from segdmp.sim import BULLET_CONTACT_BREAKING_THRESHOLD_M, CellConfig
+
+    contacts_m = args.contact_breaking_threshold_m
+    if contacts_m is None:
+        contacts_m = BULLET_CONTACT_BREAKING_THRESHOLD_M
+    CellConfig("usb", contact_breaking_threshold_m=contacts_m)  # refused here when out of range
     methods = tuple(m for m in METHODS if m[0].replace(" ", "-") in args.methods)
     if args.demos is not None:
         Path(args.demos).mkdir(parents=True, exist_ok=True)
-    work = [(task, seed, args.demos, methods) for task in TASKS for seed in range(args.seeds)]
+    work = [
+        (task, seed, args.demos, contacts_m, methods)
+        for task in TASKS
+        for seed in range(args.seeds)
+    ]
     results = []
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         for rows in pool.map(_one, work):
@@ -105,7 +125,8 @@ def main() -> int:
 
     print(
         f"replays of each demonstration's own path at its goal, seeds 0-{args.seeds - 1}; "
-        f"force limit {sim.PART_FORCE_LIMIT_N:g} N"
+        f"force limit {sim.PART_FORCE_LIMIT_N:g} N; contact breaking threshold "
+        f"{1000 * contacts_m:g} mm"
     )
     print(
         f"{'workpiece':<11}{'method':<15}{'success':>9}{'peak N':>8}{'median N':>10}"

@@ -36,9 +36,13 @@ _finite = st.floats(-1.0, 1.0, allow_nan=False)
     seed=st.integers(0, 2**63 - 1),
     execution=st.booleans(),
     visuals=st.booleans(),
+    contacts=st.one_of(
+        st.just(sim.BULLET_CONTACT_BREAKING_THRESHOLD_M),
+        st.floats(1e-4, sim.BULLET_CONTACT_BREAKING_THRESHOLD_M),
+    ),
 )
 def test_cell_config_round_trips_through_json(
-    task, offset, yaw, substeps, sensor, limit, seed, execution, visuals
+    task, offset, yaw, substeps, sensor, limit, seed, execution, visuals, contacts
 ):
     config = CellConfig(
         task,
@@ -50,10 +54,14 @@ def test_cell_config_round_trips_through_json(
         gains=sim.EXECUTION_GAINS if execution else sim.TEACHING_GAINS,
         seed=seed,
         visuals=visuals,
+        contact_breaking_threshold_m=contacts,
     )
     stored = json.loads(json.dumps(config.to_dict()))
     assert CellConfig.from_dict(stored) == config
     assert CellConfig.from_metadata({"cell": stored, "task": "ignored"}) == config
+    # Bullet's own threshold is not written, so older recordings' metadata is unchanged
+    legacy = contacts == sim.BULLET_CONTACT_BREAKING_THRESHOLD_M
+    assert ("contact_breaking_threshold_m" in stored) == (not legacy)
 
 
 @pytest.mark.parametrize(
@@ -78,6 +86,9 @@ def test_cell_config_round_trips_through_json(
         ({"gains": {"kp_Nm_per_rad": [1.0] * 6}}, r"'gains' lacks kd_Nms_per_rad"),
         ({"gains": {"kp_Nm_per_rad": [0.0] * 6, "kd_Nms_per_rad": [1.0] * 6}}, r"in \(0, 100000\]"),
         ({"visuals": "yes"}, r"'visuals' = 'yes': expected a bool"),
+        ({"contact_breaking_threshold_m": 1.0}, r"'contact_breaking_threshold_m' = 1.0 m: .*0.02"),
+        ({"contact_breaking_threshold_m": 0.0}, r"'contact_breaking_threshold_m' = 0.0 m"),
+        ({"contact_breaking_threshold_m": "1 mm"}, r"'contact_breaking_threshold_m'.*number"),
     ],
 )
 def test_cell_config_from_dict_is_strict_and_names_the_key(change, message):

@@ -287,6 +287,8 @@ def test_the_guard_refuses_settings_that_cannot_work():
         sim.InsertionGuard(slow_force_N=float("nan"))
     with pytest.raises(TypeError, match="number"):
         sim.InsertionGuard(max_speed_mps="fast")
+    with pytest.raises(ValueError, match="max_wait_s"):
+        sim.InsertionGuard(max_wait_s=0.0)
     with pytest.raises(TypeError, match="InsertionGuard"):
         sim.ForceControlled(_controller(np.zeros(3)).tracker, ForceCoupling(), guard=0.02)
 
@@ -318,14 +320,19 @@ def test_a_tracker_at_half_rate_interpolates_and_takes_twice_as_long():
         half.rate = 1.5
 
 
-def _guarded(reference, push_N: float, ticks: int):
+def _guarded(reference, push_N, ticks: int, guard=None):
+    """A guarded controller fed ``ticks`` ticks of a push along tool z (N, or one per tick)."""
     controller = sim.ForceControlled(
-        sim.TrajectoryTracker(reference), ForceCoupling(), np.zeros(3), guard=sim.InsertionGuard()
+        sim.TrajectoryTracker(reference),
+        ForceCoupling(),
+        np.zeros(3),
+        guard=sim.InsertionGuard() if guard is None else guard,
     )
+    pushes = np.broadcast_to(np.asarray(push_N, dtype=np.float64), (ticks,))
     commands = []
     for tick in range(ticks):
         zeros = np.zeros(6)
-        wrench = np.array([0.0, 0.0, push_N, 0.0, 0.0, 0.0])
+        wrench = np.array([0.0, 0.0, pushes[tick], 0.0, 0.0, 0.0])
         obs = Observation(
             tick / CONTROL_HZ,
             tick,
@@ -359,6 +366,26 @@ def test_the_guard_stops_the_clock_while_the_part_pushes_back():
     assert capped.tracker.clock_time_s == pytest.approx(expected)
 
 
+def test_a_wait_as_long_as_max_wait_gives_the_insertion_up():
+    reference = _descent(n=2000)
+    guard = sim.InsertionGuard(max_wait_s=0.2)  # 25 ticks
+    waited, _ = _guarded(reference, -30.0, 24, guard)
+    assert not waited.done()
+    assert waited.episode_notes() == {"guard": "finished", "longest_wait_s": 24 / CONTROL_HZ}
+    given_up, _ = _guarded(reference, -30.0, 25, guard)
+    assert given_up.done() and given_up.gave_up
+    assert given_up.episode_notes() == {"guard": "gave_up", "longest_wait_s": 0.2}
+    # waits broken by a free tick do not add up; without a limit the wait goes on
+    broken = np.where(np.arange(60) % 20 == 19, 0.0, -30.0)
+    interrupted, _ = _guarded(reference, broken, 60, guard)
+    assert not interrupted.done()
+    assert interrupted.episode_notes()["longest_wait_s"] == 19 / CONTROL_HZ
+    endless, _ = _guarded(reference, -30.0, 500, sim.InsertionGuard(max_wait_s=None))
+    assert not endless.done() and endless.episode_notes()["longest_wait_s"] == 4.0
+    # without a guard there is nothing to note
+    assert _controller(np.zeros(3)).episode_notes() is None
+
+
 def test_outside_its_window_the_guard_leaves_the_clock_alone():
     reference = _descent()
     controller = sim.ForceControlled(
@@ -385,12 +412,17 @@ def test_outside_its_window_the_guard_leaves_the_clock_alone():
     assert controller.tracker.clock_time_s == pytest.approx(20 / CONTROL_HZ)
 
 
+@pytest.fixture(scope="module")
+def pipe_seed_3() -> Demonstration:
+    return sim.teach("pipe", seed=3)
+
+
 @pytest.mark.slow
-def test_the_guard_keeps_a_replay_that_meets_a_recorded_plunge_off_the_force_limit():
+def test_the_guard_keeps_a_replay_that_meets_a_recorded_plunge_off_the_force_limit(pipe_seed_3):
     # pipe seed 3: the part stuck on the rim at 35 N in the teaching, then gave way, and the
     # recorded path plunges at over 100 mm/s; eq. 13 alone follows the plunge into a part that
     # has not given way and the cell stops at the force limit
-    demo = sim.teach("pipe", seed=3)
+    demo = pipe_seed_3
     start, end = sim.insertion_window_of(demo)
     inside = (demo.t_s >= start) & (demo.t_s <= end)
     step_mps = np.linalg.norm(np.diff(demo.position_m[inside], axis=0), axis=1) * CONTROL_HZ
@@ -403,6 +435,30 @@ def test_the_guard_keeps_a_replay_that_meets_a_recorded_plunge_off_the_force_lim
     assert guarded.recording.metadata["controller"] == "guarded-force-control"
     assert guarded.recording.metadata["guard"] == dataclasses.asdict(sim.InsertionGuard())
     assert "guard" not in plain.recording.metadata
+    # the part does not move under the stop force: the guard gives up after max_wait_s
+    notes = guarded.recording.metadata["controller_notes"]
+    assert notes == {"guard": "gave_up", "longest_wait_s": sim.InsertionGuard().max_wait_s}
+
+
+@pytest.mark.slow
+def test_contacts_that_let_go_seat_the_pipe_that_bullets_threshold_holds(pipe_seed_3):
+    # The same replay with a contact breaking threshold below the parts' features: the point
+    # Bullet kept from the chamfer no longer holds the pipe at the bore's entry.
+    cell = sim.CellConfig.from_metadata(pipe_seed_3.metadata).replace(
+        gains=sim.EXECUTION_GAINS, seed=0
+    )
+    assert cell.contact_breaking_threshold_m == sim.BULLET_CONTACT_BREAKING_THRESHOLD_M
+    held = sim.replay(pipe_seed_3, config=cell, controller="guarded-force-control")
+    let_go = sim.replay(
+        pipe_seed_3,
+        config=cell.replace(contact_breaking_threshold_m=sim.CONTACT_BREAKING_THRESHOLD_M),
+        controller="guarded-force-control",
+    )
+    assert held.failure == "jammed" and held.final_depth_m < 0.002, held.to_dict()
+    assert held.peak_force_N > 40.0
+    assert let_go.success and let_go.peak_force_N < 10.0, let_go.to_dict()
+    recorded = sim.CellConfig.from_metadata(let_go.recording.metadata)
+    assert recorded.contact_breaking_threshold_m == sim.CONTACT_BREAKING_THRESHOLD_M
 
 
 def test_the_guarded_controller_is_force_control():

@@ -12,8 +12,9 @@ pose trajectories with gripper events and the force P-controller of eqs. 13-14.
 True
 
 What a cell is made of is one value, :class:`CellConfig` (task, goal pose, physics rate, sensor
-and grasp models, joint gains, seed), recorded as ``metadata["cell"]`` of every recording;
-``replay(demo)`` rebuilds the cell the demonstration was taught in from it.
+and grasp models, joint gains, seed, contact breaking threshold), recorded as
+``metadata["cell"]`` of every recording; ``replay(demo)`` rebuilds the cell the demonstration
+was taught in from it.
 
 Every episode, taught or executed, runs in one loop, :func:`run_episode`: each 125 Hz tick a
 :class:`Controller` turns an :class:`Observation` (joint state, TCP pose and twist, the F/T
@@ -70,6 +71,8 @@ Quaternions are ``[w, x, y, z]``; pybullet's ``[x, y, z, w]`` never leaves this 
 
 from segdmp.sim._cell import Cell
 from segdmp.sim._config import (
+    BULLET_CONTACT_BREAKING_THRESHOLD_M,
+    CONTACT_BREAKING_THRESHOLD_M,
     EXECUTION_GAINS,
     TEACHING_GAINS,
     CellConfig,
@@ -136,6 +139,8 @@ __all__ = [
     "Cell",
     "CellConfig",
     "CellConfigError",
+    "BULLET_CONTACT_BREAKING_THRESHOLD_M",
+    "CONTACT_BREAKING_THRESHOLD_M",
     "JointGains",
     "TEACHING_GAINS",
     "EXECUTION_GAINS",

@@ -114,7 +114,11 @@ class Cell:
         self._contacts = functools.partial(p.getContactPoints, physicsClientId=cid)
         c.setTimeStep(1.0 / config.physics_hz)
         c.setGravity(0.0, 0.0, -GRAVITY_MPS2)
-        c.setPhysicsEngineParameter(numSolverIterations=50, deterministicOverlappingPairs=1)
+        c.setPhysicsEngineParameter(
+            numSolverIterations=50,
+            deterministicOverlappingPairs=1,
+            contactBreakingThreshold=config.contact_breaking_threshold_m,
+        )
 
         bench_shape = c.createCollisionShape(p.GEOM_BOX, halfExtents=[0.8, 0.8, 0.02])
         bench_visual = c.createVisualShape(

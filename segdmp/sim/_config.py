@@ -34,6 +34,8 @@ __all__ = [
     "EXECUTION_GAINS",
     "MAX_GOAL_OFFSET_M",
     "MAX_PHYSICS_HZ",
+    "BULLET_CONTACT_BREAKING_THRESHOLD_M",
+    "CONTACT_BREAKING_THRESHOLD_M",
 ]
 
 MAX_GOAL_OFFSET_M = 0.2
@@ -42,6 +44,12 @@ MAX_PHYSICS_HZ = 2000
 """Fastest physics rate accepted (16 substeps per control tick; 500 Hz is the default)."""
 MAX_GAIN = 1e5
 """Largest joint gain accepted (N m/rad and N m s/rad; the stiffest preset uses 6000)."""
+BULLET_CONTACT_BREAKING_THRESHOLD_M = 0.02
+"""Bullet's own contact breaking threshold, the cell's default (see :class:`CellConfig`)."""
+CONTACT_BREAKING_THRESHOLD_M = 0.001
+"""A contact breaking threshold below the parts' features (clearances of 0.15-0.5 mm, chamfers
+of 0.3-1 mm are the scale; a part sliding at 500 mm/s moves 1 mm a 500 Hz step): with it a
+contact found on a chamfer is let go once the part has slid past it (see :class:`CellConfig`)."""
 
 
 class CellConfigError(ValueError):
@@ -145,6 +153,18 @@ class CellConfig:
         Seeds the sensor's bias and noise, in [0, 2**63).
     visuals : bool
         Load the arm's visual meshes (only images need them).
+    contact_breaking_threshold_m : float
+        Bullet's contact breaking threshold, m: a contact point is kept from step to step
+        (Bullet's persistent manifold) until its bodies move this far apart or along each
+        other. Bullet's 20 mm (:data:`BULLET_CONTACT_BREAKING_THRESHOLD_M`, the default) is
+        more than any feature of these parts: a point found while the pipe slid down its
+        bore's chamfer stays after the pipe has passed it, at 0.17 mm of computed
+        penetration where the pipe is 0.18 mm clear of that wall, and holds the pipe 1.1 mm
+        deep at 25 N of push (the replay of pipe seed 3). At 5 mm and below that replay seats
+        (:data:`CONTACT_BREAKING_THRESHOLD_M`, 1 mm, is the setting ``bench/replay_success.py
+        --contact-breaking-threshold-m`` measures). In [0.1 mm, 20 mm]; recorded in
+        :meth:`to_dict` only when it is not Bullet's, so recordings made before the key existed
+        read back as what they were.
     """
 
     task: str
@@ -156,6 +176,7 @@ class CellConfig:
     gains: JointGains = TEACHING_GAINS
     seed: int = 0
     visuals: bool = False
+    contact_breaking_threshold_m: float = BULLET_CONTACT_BREAKING_THRESHOLD_M
 
     def __post_init__(self) -> None:
         if not isinstance(self.task, str) or self.task not in WORKPIECES:
@@ -204,6 +225,13 @@ class CellConfig:
         if not isinstance(self.visuals, (bool, np.bool_)):
             raise CellConfigError(f"cell config: 'visuals' = {self.visuals!r}: expected a bool")
         object.__setattr__(self, "visuals", bool(self.visuals))
+        threshold = _number(self.contact_breaking_threshold_m, "contact_breaking_threshold_m")
+        if not 1e-4 <= threshold <= BULLET_CONTACT_BREAKING_THRESHOLD_M:
+            raise CellConfigError(
+                f"cell config: 'contact_breaking_threshold_m' = {threshold!r} m: must be in "
+                f"[0.0001, {BULLET_CONTACT_BREAKING_THRESHOLD_M:g}] m (metres, not millimetres)"
+            )
+        object.__setattr__(self, "contact_breaking_threshold_m", threshold)
 
     def replace(self, **changes: Any) -> CellConfig:
         """A copy with some fields replaced (validated again)."""
@@ -217,7 +245,7 @@ class CellConfig:
     # -- serialisation --------------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: the form stored as ``metadata["cell"]`` (see :meth:`from_dict`)."""
-        return {
+        out = {
             "task": self.task,
             "goal_offset_m": list(self.goal_offset_m),
             "goal_yaw_rad": self.goal_yaw_rad,
@@ -231,6 +259,9 @@ class CellConfig:
             "seed": self.seed,
             "visuals": self.visuals,
         }
+        if self.contact_breaking_threshold_m != BULLET_CONTACT_BREAKING_THRESHOLD_M:
+            out["contact_breaking_threshold_m"] = self.contact_breaking_threshold_m
+        return out
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> CellConfig:

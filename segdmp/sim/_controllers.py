@@ -13,6 +13,7 @@ import dataclasses
 import math
 import re
 from collections.abc import Callable, Sequence
+from typing import ClassVar
 
 import numpy as np
 
@@ -313,10 +314,18 @@ class InsertionGuard:
     reference's lead over ``K_F`` (8 mm over 8e-5 m/N is 100 N): that replay stops at the
     force limit. With the guard the push stays near ``stop_force_N``, and a part that still
     does not move mostly ends as ``stuck_on_rim`` or ``jammed`` instead. The force limit is
-    on the sum of the contact's normal forces, which a part wedged at the bore's entry makes
-    larger than the push it feels (about 50 N of contact at the 25 N stop for the pipe), so a
-    wedged replay can still reach it. ``bench/replay_success.py`` measures what the guard
+    on the sum of the contact's normal forces, which a part held at the bore's entry makes
+    larger than the push it feels (51 N of contact at the 25 N stop for the pipe of seed 3,
+    most of it at a point Bullet kept from the chamfer the pipe had passed: see
+    :class:`segdmp.sim.CellConfig`, ``contact_breaking_threshold_m``), so such a replay can
+    still reach it. ``bench/replay_success.py`` measures what the guard
     changes.
+
+    A wait has an end: once the clock has run slower than :attr:`WAITING_RATE` for
+    ``max_wait_s`` in one stretch, the controller gives the insertion up and the episode ends
+    with the part where it is (a part that has not moved in that time under the stop force is
+    judged as it lies, ``stuck_on_rim`` or ``jammed``, instead of being held there until the
+    episode's time runs out).
 
     Parameters
     ----------
@@ -326,16 +335,25 @@ class InsertionGuard:
     slow_force_N, stop_force_N : float
         The push at which the clock starts to slow, and at which it stops, N
         (``0 <= slow_force_N < stop_force_N <= PART_FORCE_LIMIT_N``).
+    max_wait_s : float or None
+        The longest wait in one stretch, s (default 5 s; None: no limit).
     """
+
+    WAITING_RATE: ClassVar[float] = 0.05
+    """A clock running slower than this (grid ticks per tick) is waiting for the part."""
 
     max_speed_mps: float = 0.02
     slow_force_N: float = 10.0
     stop_force_N: float = 25.0
+    max_wait_s: float | None = 5.0
 
     def __post_init__(self) -> None:
         from segdmp.sim._outcome import PART_FORCE_LIMIT_N
 
-        for name in ("max_speed_mps", "slow_force_N", "stop_force_N"):
+        names = ["max_speed_mps", "slow_force_N", "stop_force_N"]
+        if self.max_wait_s is not None:
+            names.append("max_wait_s")
+        for name in names:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
                 raise TypeError(f"InsertionGuard.{name} must be a number, got {value!r}")
@@ -344,6 +362,10 @@ class InsertionGuard:
         if not 0.0 < self.max_speed_mps <= 1.0:
             raise ValueError(
                 f"InsertionGuard.max_speed_mps = {self.max_speed_mps}: must be in (0, 1] m/s"
+            )
+        if self.max_wait_s is not None and not self.max_wait_s > 0.0:
+            raise ValueError(
+                f"InsertionGuard.max_wait_s = {self.max_wait_s}: must be > 0 s (or None)"
             )
         if not 0.0 <= self.slow_force_N < self.stop_force_N <= PART_FORCE_LIMIT_N:
             raise ValueError(
@@ -375,7 +397,9 @@ class ForceControlled:
     the remote-compliance-centre behaviour the teaching admittance has too. After the window the
     correction fades with the filter instead of jumping back. With an :class:`InsertionGuard`
     the tracker's clock slows and stops in the window while the part pushes back (past the
-    paper, which runs the trajectory on its own clock).
+    paper, which runs the trajectory on its own clock), and a wait of the guard's
+    ``max_wait_s`` gives the insertion up: :meth:`done` turns True (``gave_up``) and
+    :meth:`episode_notes` says so.
 
     Stability. In contact the target shift closes a loop through the arm's stiffness ``k``;
     against a rigid contact, with the filter's per-tick factor ``alpha = 1 - exp(-2 pi f_c T)``,
@@ -426,13 +450,30 @@ class ForceControlled:
         # the sensor's measuring origin seen from the centre, for the torque about the centre
         self._sensor_from_centre = -_robot.TCP_IN_SENSOR_M - centre
         self._filtered = np.zeros(6)
+        self._reset_wait()
+
+    def _reset_wait(self) -> None:
+        self._wait_ticks = 0
+        self._longest_wait_ticks = 0
+        self.gave_up = False
 
     def reset(self, cell: Cell) -> np.ndarray:
         self._filtered = np.zeros(6)
+        self._reset_wait()
         return self.tracker.reset(cell)
 
     def done(self) -> bool:
-        return self.tracker.done()
+        return self.gave_up or self.tracker.done()
+
+    def episode_notes(self) -> dict | None:
+        """With a guard: its longest wait in one stretch (s) and whether the insertion was
+        given up after ``max_wait_s``; None without one."""
+        if self.guard is None:
+            return None
+        return {
+            "guard": "gave_up" if self.gave_up else "finished",
+            "longest_wait_s": self._longest_wait_ticks / CONTROL_HZ,
+        }
 
     def scheduled_gripper(self) -> bool | None:
         return self.tracker.scheduled_gripper()
@@ -449,6 +490,7 @@ class ForceControlled:
                 if guarding
                 else 1.0
             )
+            self._count_wait(guarding and self.tracker.rate < self.guard.WAITING_RATE)
         command = self.tracker.act(observation)
         if self.coupling.active(self.tracker.trajectory_time_s):
             wrench = np.asarray(observation.wrench, dtype=np.float64)
@@ -472,6 +514,13 @@ class ForceControlled:
             position_m=command.position_m + (shift + (centre - turn_matrix @ centre)),
             rotation=turn_matrix @ command.rotation,
         )
+
+    def _count_wait(self, waiting: bool) -> None:
+        self._wait_ticks = self._wait_ticks + 1 if waiting else 0
+        self._longest_wait_ticks = max(self._longest_wait_ticks, self._wait_ticks)
+        limit_s = self.guard.max_wait_s
+        if limit_s is not None and self._wait_ticks >= round(limit_s * CONTROL_HZ):
+            self.gave_up = True
 
 
 def tcp_stiffness(q_rad, gains) -> tuple[np.ndarray, np.ndarray]:

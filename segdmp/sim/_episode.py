@@ -128,8 +128,8 @@ class Controller(Protocol):
     tick after it and returns a :class:`Command`, whose gripper press takes effect after the
     tick was sensed. Optionally, ``scheduled_gripper()`` (called right after ``done()``) returns
     a press due at the start of the tick, before it is sensed (True close, False open, None
-    none), for presses on a schedule, and ``episode_notes()`` a JSON-friendly dict the loop
-    stores as the recording's ``metadata["controller_notes"]``.
+    none), for presses on a schedule, and ``episode_notes()`` a JSON-friendly dict (or None) the
+    loop stores as the recording's ``metadata["controller_notes"]``.
     """
 
     def reset(self, cell: Cell) -> np.ndarray | None: ...
@@ -273,8 +273,9 @@ def run_episode(
     meta["cell"] = cell.config.to_dict()
     # a controller may say what it did (a search: whether it found the hole or gave up)
     notes = getattr(controller, "episode_notes", None)
-    if callable(notes):
-        meta["controller_notes"] = notes()
+    notes = notes() if callable(notes) else None
+    if notes is not None:
+        meta["controller_notes"] = notes
     recording = None
     if len(recorder) >= 2:
         phase, intervals = (None, ()) if not labels else labels[0].labels(len(recorder))

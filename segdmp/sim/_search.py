@@ -54,9 +54,6 @@ __all__ = [
     "guarded_tilt_search",
 ]
 
-_WAITING_RATE = 0.05
-"""A guarded clock running slower than this counts as waiting for the part."""
-
 
 @dataclasses.dataclass
 class StallDetector:
@@ -318,7 +315,7 @@ class _InsertionSearch:
             active = self.coupling.active(self.tracker.trajectory_time_s)
             # the reference itself, not eq. 13's setpoint, which backs off as the push grows
             reference_depth = float(self.tracker.target_position_m @ axis)
-            waiting = self.guard is not None and self.tracker.rate < _WAITING_RATE
+            waiting = self.guard is not None and self.tracker.rate < InsertionGuard.WAITING_RATE
             if active and self.detector.update(t_s, self._push_N, depth, reference_depth, waiting):
                 self._start(command, t_s, depth)
         elif self.state == "searching":

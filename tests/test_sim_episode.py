@@ -97,6 +97,15 @@ def test_cell_config_from_dict_is_strict_and_names_the_key(change, message):
         CellConfig.from_dict(data)
 
 
+def test_a_cell_without_a_contact_breaking_threshold_is_bullets():
+    # what to_dict leaves out, and every recording made before the key existed
+    bullet = sim.BULLET_CONTACT_BREAKING_THRESHOLD_M
+    assert CellConfig.from_dict({"task": "usb"}).contact_breaking_threshold_m == bullet
+    assert CellConfig.from_metadata({"task": "usb"}).contact_breaking_threshold_m == bullet
+    let_go = CellConfig("usb", contact_breaking_threshold_m=sim.CONTACT_BREAKING_THRESHOLD_M)
+    assert CellConfig.from_dict(let_go.to_dict()) == let_go
+
+
 def test_cell_config_needs_a_task():
     with pytest.raises(CellConfigError, match="'task' is missing"):
         CellConfig.from_dict({"physics_hz": 500})

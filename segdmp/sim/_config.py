@@ -266,7 +266,8 @@ class CellConfig:
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> CellConfig:
         """The config of :meth:`to_dict` output. Strict: an unknown key, a missing ``task`` or a
-        bad value raises :class:`CellConfigError` naming the key; missing keys take defaults."""
+        bad value raises :class:`CellConfigError` naming the key; missing keys take defaults, but
+        a missing ``contact_breaking_threshold_m`` is Bullet's (what :meth:`to_dict` leaves out)."""
         if not isinstance(data, Mapping):
             raise CellConfigError(f"cell config: expected a mapping, got {type(data).__name__}")
         known = {f.name for f in dataclasses.fields(cls)}
@@ -279,6 +280,8 @@ class CellConfig:
         if "task" not in data:
             raise CellConfigError("cell config: 'task' is missing")
         kwargs: dict[str, Any] = {k: v for k, v in data.items() if k not in _NESTED}
+        # a recording without the key was made with Bullet's threshold, whatever the default
+        kwargs.setdefault("contact_breaking_threshold_m", BULLET_CONTACT_BREAKING_THRESHOLD_M)
         for key, kind in _NESTED.items():
             if key in data:
                 kwargs[key] = _nested(kind, data[key], key)
@@ -300,7 +303,10 @@ class CellConfig:
             return cls.from_dict(metadata["cell"])
         if "task" not in metadata:
             raise CellConfigError("metadata has neither 'cell' nor 'task': not made in the cell")
-        kwargs: dict[str, Any] = {"task": metadata["task"]}
+        kwargs: dict[str, Any] = {
+            "task": metadata["task"],
+            "contact_breaking_threshold_m": BULLET_CONTACT_BREAKING_THRESHOLD_M,
+        }
         for key in ("goal_offset_m", "goal_yaw_rad", "physics_hz", "seed"):
             if key in metadata:
                 kwargs[key] = metadata[key]

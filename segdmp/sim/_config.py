@@ -157,12 +157,13 @@ class CellConfig:
         Bullet's contact breaking threshold, m: a contact point is kept from step to step
         (Bullet's persistent manifold) until its bodies move this far apart or along each
         other. Bullet's 20 mm (:data:`BULLET_CONTACT_BREAKING_THRESHOLD_M`, the default) is
-        more than any feature of these parts: a point found while the pipe slid down its
-        bore's chamfer stays after the pipe has passed it, at 0.17 mm of computed
-        penetration where the pipe is 0.18 mm clear of that wall, and holds the pipe 1.1 mm
-        deep at 25 N of push (the replay of pipe seed 3). At 5 mm and below that replay seats
-        (:data:`CONTACT_BREAKING_THRESHOLD_M`, 1 mm, is the setting ``bench/replay_success.py
-        --contact-breaking-threshold-m`` measures). In [0.1 mm, 20 mm]; recorded in
+        more than any feature of these parts: a point found while a part slid down a chamfer
+        stays after the part has passed it and pushes back at a penetration the geometry does
+        not have. The guarded replay of pipe seed 3 is held that way at the bore's entry
+        (``jammed`` about 1 mm deep, over 40 N of contact); with
+        :data:`CONTACT_BREAKING_THRESHOLD_M` (1 mm) it seats (both in
+        ``tests/test_sim_force_control.py``; ``bench/replay_success.py
+        --contact-breaking-threshold-m`` measures every task). In [0.1 mm, 20 mm]; recorded in
         :meth:`to_dict` only when it is not Bullet's, so recordings made before the key existed
         read back as what they were.
     """

@@ -315,8 +315,8 @@ class InsertionGuard:
     force limit. With the guard the push stays near ``stop_force_N``, and a part that still
     does not move mostly ends as ``stuck_on_rim`` or ``jammed`` instead. The force limit is
     on the sum of the contact's normal forces, which a part held at the bore's entry makes
-    larger than the push it feels (51 N of contact at the 25 N stop for the pipe of seed 3,
-    most of it at a point Bullet kept from the chamfer the pipe had passed: see
+    larger than the push it feels (over 40 N of contact at the 25 N stop for the pipe of seed
+    3, held by a contact point Bullet kept from the chamfer the pipe had passed: see
     :class:`segdmp.sim.CellConfig`, ``contact_breaking_threshold_m``), so such a replay can
     still reach it. ``bench/replay_success.py`` measures what the guard
     changes.

@@ -193,6 +193,40 @@ def test_the_tilt_starts_at_zero_stays_within_its_amplitude_and_decays():
     np.testing.assert_allclose(tilt[late], a0 * np.exp(-t[late] / search.decay_s), rtol=1e-9)
 
 
+def _pressed_ticks(controller, reference, push_N: float, max_ticks: int) -> int:
+    """Feed ``controller`` ticks of a part pressing back along tool z until it is done."""
+    from segdmp.sim._episode import Observation
+
+    zeros = np.zeros(6)
+    wrench = np.array([0.0, 0.0, push_N, 0.0, 0.0, 0.0])
+    for tick in range(max_ticks):
+        if controller.done():
+            return tick
+        position = reference.position_m[0]
+        controller.act(
+            Observation(
+                tick * T, tick, zeros, zeros, position, TOOL_DOWN, np.eye(6), zeros, wrench, True
+            )
+        )
+    return max_ticks
+
+
+def test_a_guarded_search_ends_on_the_guards_wait_as_a_guarded_replay_does():
+    # a stall the detector is not allowed to see (a 10 s dwell): the guard's wait ends it
+    reference = _reference(window=(0.5, 1.9))
+    guard = sim.InsertionGuard(max_wait_s=0.2)
+    never = sim.StallDetector(dwell_s=10.0)
+    search = sim.SpiralSearch(reference, centre_in_tool_m=np.zeros(3), detector=never, guard=guard)
+    ticks = _pressed_ticks(search, reference, -30.0, 200)
+    window_on = int(round((0.5 - sim.WINDOW_LEAD_S) * CONTROL_HZ))
+    assert ticks <= window_on + round(0.2 * CONTROL_HZ) + 1
+    notes = search.episode_notes()
+    assert notes["state"] == "tracking" and notes["guard"] == "gave_up"
+    unguarded = sim.SpiralSearch(reference, centre_in_tool_m=np.zeros(3), detector=never)
+    assert _pressed_ticks(unguarded, reference, -30.0, 200) == 200
+    assert "guard" not in unguarded.episode_notes()
+
+
 def test_a_search_needs_an_insertion_window():
     with pytest.raises(ValueError, match="insertion window"):
         sim.SpiralSearch(_reference(window=None))

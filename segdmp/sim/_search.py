@@ -284,6 +284,10 @@ class _InsertionSearch:
         if self.state == "gave_up":
             ticks = int(self.LIFT_S * CONTROL_HZ)
             return self._lifted_ticks >= ticks or self._lift_ticks >= 4 * ticks
+        # a guarded wait that outlasts the guard's max_wait_s (a part that sticks again after
+        # the search found the hole) ends the episode as it ends a guarded replay
+        if self.inner is not None and self.inner.gave_up and self.state != "searching":
+            return True
         return self.tracker.done()
 
     def scheduled_gripper(self) -> bool | None:
@@ -292,8 +296,9 @@ class _InsertionSearch:
     def episode_notes(self) -> dict:
         """What the search did: ``state`` (``tracking``: never stalled, ``searching``: still
         at it when the episode ended, ``found``, ``gave_up``), when it started and ended on the
-        episode's clock (s), and its offset when it ended (m, rad)."""
-        return {
+        episode's clock (s), and its offset when it ended (m, rad); with a guard, also its
+        notes (:meth:`segdmp.sim.ForceControlled.episode_notes`)."""
+        notes = {
             "search": self.name,
             "state": self.state,
             "search_start_s": self.search_start_s,
@@ -301,6 +306,9 @@ class _InsertionSearch:
             "shift_m": [float(v) for v in self._shift],
             "tilt_rad": float(math.acos(max(-1.0, min(1.0, self._turn[2, 2])))),
         }
+        if self.guard is not None and self.inner is not None:
+            notes.update(self.inner.episode_notes())
+        return notes
 
     def act(self, observation: Observation) -> Command:
         self.tracker.held = self.state in ("searching", "gave_up")

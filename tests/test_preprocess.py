@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from segdmp.data import DemonstrationError
@@ -29,13 +29,17 @@ def test_gaps_become_the_nominal_step():
 
 @settings(deadline=None, max_examples=60)
 @given(steps)
+@example([1.0, 3.0, 0.15])
 def test_cleaned_steps_never_exceed_the_threshold(dts):
     t = np.concatenate([[0.0], np.cumsum(dts)])
     cleaned = clean_gaps(t)
     step = np.diff(cleaned.t_s)
     assert np.all(step > 0) and np.all(step <= 0.15)
-    kept = np.array(dts) <= 0.15
-    np.testing.assert_allclose(step[kept], np.array(dts)[kept], rtol=1e-9, atol=1e-12)
+    # the steps the function sees are those of the summed times, not the drawn ones
+    # (0.15 after 4.0 is 0.15000000000000036)
+    raw = np.diff(t)
+    kept = raw <= 0.15
+    np.testing.assert_allclose(step[kept], raw[kept], rtol=1e-9, atol=1e-12)
     assert cleaned.t_s[-1] == pytest.approx(t[-1] - cleaned.removed_s, abs=1e-9)
 
 

@@ -51,10 +51,21 @@ class _FakeCell:
         return np.array([0.0, 0.0, -0.0002]), np.eye(3)
 
 
-def _observation(tick: int) -> Observation:
+def _observation(tick: int, position_m=None, rotation=None, wrench=None) -> Observation:
+    """Tick ``tick`` at rest at ``position_m`` (origin) and ``rotation`` (identity), the wrist
+    reading ``wrench`` (zero), the gripper closed."""
     zeros = np.zeros(6)
     return Observation(
-        tick / CONTROL_HZ, tick, zeros, zeros, np.zeros(3), np.eye(3), np.eye(6), zeros, zeros, True
+        tick / CONTROL_HZ,
+        tick,
+        zeros,
+        zeros,
+        np.zeros(3) if position_m is None else np.asarray(position_m, dtype=float),
+        np.eye(3) if rotation is None else rotation,
+        np.eye(6),
+        zeros,
+        zeros if wrench is None else np.asarray(wrench, dtype=float),
+        True,
     )
 
 
@@ -127,20 +138,7 @@ def _controller(centre) -> sim.ForceControlled:
 
 def _act(controller, wrench, ticks=100):
     for tick in range(ticks):
-        zeros = np.zeros(6)
-        obs = Observation(
-            tick / CONTROL_HZ,
-            tick,
-            zeros,
-            zeros,
-            np.array([0.45, 0.0, 0.1]),
-            TOOL_DOWN,
-            np.eye(6),
-            zeros,
-            np.asarray(wrench, dtype=float),
-            True,
-        )
-        command = controller.act(obs)
+        command = controller.act(_observation(tick, [0.45, 0.0, 0.1], TOOL_DOWN, wrench))
     return command
 
 
@@ -331,21 +329,10 @@ def _guarded(reference, push_N, ticks: int, guard=None):
     pushes = np.broadcast_to(np.asarray(push_N, dtype=np.float64), (ticks,))
     commands = []
     for tick in range(ticks):
-        zeros = np.zeros(6)
-        wrench = np.array([0.0, 0.0, pushes[tick], 0.0, 0.0, 0.0])
-        obs = Observation(
-            tick / CONTROL_HZ,
-            tick,
-            zeros,
-            zeros,
-            reference.position_m[0],
-            TOOL_DOWN,
-            np.eye(6),
-            zeros,
-            wrench,
-            True,
+        wrench = [0.0, 0.0, pushes[tick], 0.0, 0.0, 0.0]
+        commands.append(
+            controller.act(_observation(tick, reference.position_m[0], TOOL_DOWN, wrench))
         )
-        commands.append(controller.act(obs))
     return controller, commands
 
 
@@ -395,20 +382,8 @@ def test_outside_its_window_the_guard_leaves_the_clock_alone():
         guard=sim.InsertionGuard(),
     )
     for tick in range(20):
-        zeros = np.zeros(6)
-        obs = Observation(
-            tick / CONTROL_HZ,
-            tick,
-            zeros,
-            zeros,
-            reference.position_m[0],
-            TOOL_DOWN,
-            np.eye(6),
-            zeros,
-            np.array([0.0, 0.0, -50.0, 0.0, 0.0, 0.0]),
-            True,
-        )
-        controller.act(obs)
+        wrench = [0.0, 0.0, -50.0, 0.0, 0.0, 0.0]
+        controller.act(_observation(tick, reference.position_m[0], TOOL_DOWN, wrench))
     assert controller.tracker.clock_time_s == pytest.approx(20 / CONTROL_HZ)
 
 
@@ -484,21 +459,8 @@ def test_past_the_last_pose_the_guard_lets_the_settle_run_out():
     )
     ticks = 0
     while not controller.done() and ticks < 10_000:
-        zeros = np.zeros(6)
-        push = -50.0 if ticks >= 30 else 0.0
-        obs = Observation(
-            ticks / CONTROL_HZ,
-            ticks,
-            zeros,
-            zeros,
-            reference.position_m[-1],
-            TOOL_DOWN,
-            np.eye(6),
-            zeros,
-            np.array([0.0, 0.0, push, 0.0, 0.0, 0.0]),
-            True,
-        )
-        controller.act(obs)
+        wrench = [0.0, 0.0, -50.0 if ticks >= 30 else 0.0, 0.0, 0.0, 0.0]
+        controller.act(_observation(ticks, reference.position_m[-1], TOOL_DOWN, wrench))
         ticks += 1
     assert controller.done()
     assert ticks == len(reference.t_s) + int(round(reference.settle_s * CONTROL_HZ))

@@ -141,17 +141,8 @@ def execute_with_search(primitive, task, offset_m, yaw_rad=0.0, force_control=Tr
     the paper, whose future work this is. Arguments and result as
     :func:`segdmp.experiments.execute_primitive`; ``force_control=False`` runs the stiff replay.
     """
-    from segdmp.experiments._generalization import execute_primitive
-
-    return execute_primitive(
-        primitive,
-        task,
-        offset_m,
-        yaw_rad,
-        force_control=force_control,
-        seed=seed,
-        controller="spiral-search" if force_control else "track",
-        force_control_from="insertion_approach",
+    return _execute_searching(
+        "spiral-search", primitive, task, offset_m, yaw_rad, force_control, seed
     )
 
 
@@ -160,6 +151,14 @@ def execute_with_guarded_search(primitive, task, offset_m, yaw_rad=0.0, force_co
     primitive's clock slows while the part pushes back (and its speed is capped at 20 mm/s
     from the insertion approach on), and the spiral starts when the guarded path waits
     without progress (``controller="guarded-spiral-search"``)."""
+    return _execute_searching(
+        "guarded-spiral-search", primitive, task, offset_m, yaw_rad, force_control, seed
+    )
+
+
+def _execute_searching(controller, primitive, task, offset_m, yaw_rad, force_control, seed):
+    """``primitive`` under force control from the insertion approach on, with the registered
+    search ``controller`` (stiff, ``"track"``, when ``force_control`` is False)."""
     from segdmp.experiments._generalization import execute_primitive
 
     return execute_primitive(
@@ -169,7 +168,7 @@ def execute_with_guarded_search(primitive, task, offset_m, yaw_rad=0.0, force_co
         yaw_rad,
         force_control=force_control,
         seed=seed,
-        controller="guarded-spiral-search" if force_control else "track",
+        controller=controller if force_control else "track",
         force_control_from="insertion_approach",
     )
 

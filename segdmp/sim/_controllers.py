@@ -308,18 +308,18 @@ class InsertionGuard:
     speed (capped at ``max_speed_mps``), above ``stop_force_N`` it waits, in between it slows.
 
     Why. A demonstration whose part stuck on the rim and then gave way records that release
-    as a plunge of several millimetres in a few ticks (the pipe taught with seed 3 stuck at
-    35 N, then its TCP dropped 8 mm at up to 130 mm/s); a replay whose part has not given way
-    yet follows the plunge into the rim, and eq. 13 alone lets the force rise towards the
-    reference's lead over ``K_F`` (8 mm over 8e-5 m/N is 100 N): that replay stops at the
-    force limit. With the guard the push stays near ``stop_force_N``, and a part that still
-    does not move mostly ends as ``stuck_on_rim`` or ``jammed`` instead. The force limit is
-    on the sum of the contact's normal forces, which a part held at the bore's entry makes
-    larger than the push it feels (over 40 N of contact at the 25 N stop for the pipe of seed
-    3, held by a contact point Bullet kept from the chamfer the pipe had passed: see
-    :class:`segdmp.sim.CellConfig`, ``contact_breaking_threshold_m``), so such a replay can
-    still reach it. ``bench/replay_success.py`` measures what the guard
-    changes.
+    as a plunge of several millimetres in a few ticks (the pipe taught with seed 3 moves at
+    over 100 mm/s in its insertion); a replay whose part has not given way yet follows the
+    plunge into the rim, and eq. 13 alone lets the force rise towards the reference's lead
+    over ``K_F`` (a lead of 8 mm at the default 8e-5 m/N is 100 N): that replay stops at the
+    force limit (both in ``tests/test_sim_force_control.py``). With the guard the push stays
+    near ``stop_force_N``, and a part that still does not move mostly ends as
+    ``stuck_on_rim`` or ``jammed`` instead. The force limit is on the sum of the contact's
+    normal forces, which a part held at the bore's entry makes larger than the push it feels
+    (over 40 N of contact at the 25 N stop for the pipe of seed 3, held by a contact point
+    Bullet kept from the chamfer the pipe had passed: see :class:`segdmp.sim.CellConfig`,
+    ``contact_breaking_threshold_m``), so such a replay can still reach it.
+    ``bench/replay_success.py`` measures what the guard changes.
 
     A wait has an end: once the clock has run slower than :attr:`WAITING_RATE` for
     ``max_wait_s`` in one stretch, the controller gives the insertion up and the episode ends
@@ -330,8 +330,8 @@ class InsertionGuard:
     Parameters
     ----------
     max_speed_mps : float
-        The reference's top speed in the window, m/s (default 20 mm/s: the simulated
-        teacher descends at 4-8 mm/s).
+        The reference's top speed in the window, m/s (default 20 mm/s, several times a
+        careful descent and a fifth of the plunges above).
     slow_force_N, stop_force_N : float
         The push at which the clock starts to slow, and at which it stops, N
         (``0 <= slow_force_N < stop_force_N <= PART_FORCE_LIMIT_N``).

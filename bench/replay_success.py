@@ -2,8 +2,9 @@
 
 Run: ``OMP_NUM_THREADS=1 .venv/bin/python bench/replay_success.py [--seeds N] [--jobs J]``
 (``--demos DIR`` keeps the taught demonstrations there, so a second run only replays;
-``--contact-breaking-threshold-m 0.001`` teaches and replays in a cell whose contacts let go
-of a part that has slid past them, see ``segdmp.sim.CellConfig``)
+``--contact-breaking-threshold-m 0.02`` teaches and replays with Bullet's own contact breaking
+threshold instead of the cell's 1 mm, whose contacts hold a part that has slid past them, see
+``segdmp.sim.CellConfig``)
 
 For every insertion workpiece and demonstrator seeds ``0 .. N-1`` (default styles), a simulated
 human teaches the task (``segdmp.sim.teach``; with ``--demos DIR`` the demonstrations are kept
@@ -92,15 +93,15 @@ def main() -> int:
         "--contact-breaking-threshold-m",
         type=float,
         default=None,
-        help="the cell's contact breaking threshold for teaching and replay, m (default: "
-        "Bullet's 0.02, the cell's default; 0.001 is segdmp.sim.CONTACT_BREAKING_THRESHOLD_M)",
+        help="the cell's contact breaking threshold for teaching and replay, m (default: the "
+        "cell's, segdmp.sim.CONTACT_BREAKING_THRESHOLD_M = 0.001; Bullet's own is 0.02)",
     )
     args = parser.parse_args()
-    from segdmp.sim import BULLET_CONTACT_BREAKING_THRESHOLD_M, CellConfig
+    from segdmp.sim import CONTACT_BREAKING_THRESHOLD_M, CellConfig
 
     contacts_m = args.contact_breaking_threshold_m
     if contacts_m is None:
-        contacts_m = BULLET_CONTACT_BREAKING_THRESHOLD_M
+        contacts_m = CONTACT_BREAKING_THRESHOLD_M
     CellConfig("usb", contact_breaking_threshold_m=contacts_m)  # refused here when out of range
     methods = tuple(m for m in METHODS if m[0].replace(" ", "-") in args.methods)
     if args.demos is not None:

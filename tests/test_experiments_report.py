@@ -64,6 +64,27 @@ def test_elsewhere_outcomes_and_path_errors_agree_within_tolerance():
     assert "success False live, True stored" in compare_with_report([flipped], report)[0][0]
 
 
+def test_a_report_of_another_cell_is_not_compared_row_by_row(tmp_path):
+    from segdmp import sim
+
+    report = _report([_row(force=20.0)])
+    assert (
+        report["contact_breaking_threshold_m"] == sim.CellConfig("usb").contact_breaking_threshold_m
+    )
+    # a report without the key was made with Bullet's own threshold: another cell
+    legacy = {key: value for key, value in report.items() if key != "contact_breaking_threshold_m"}
+    path = tmp_path / "legacy.json"
+    path.write_text(json.dumps(legacy))
+    read = read_generalization_report(path)
+    assert read["contact_breaking_threshold_m"] == sim.BULLET_CONTACT_BREAKING_THRESHOLD_M
+    differences, environment = compare_with_report([_row(force=20.0)], read)
+    assert environment == [] and len(differences) == 1
+    assert "contact breaking threshold of 0.02 m, the cell's is 0.001 m" in differences[0]
+    path.write_text(json.dumps(dict(report, contact_breaking_threshold_m="1 mm")))
+    with pytest.raises(ValueError, match=r"legacy.json: contact_breaking_threshold_m = '1 mm'"):
+        read_generalization_report(path)
+
+
 def test_a_result_made_with_other_cpu_code_paths_is_another_environment():
     from segdmp._environment import cpu_code_paths, provenance_differences
 

@@ -15,6 +15,7 @@ import scipy.stats
 from hypothesis import given
 from hypothesis import strategies as st
 
+from segdmp import sim
 from segdmp.cli import main
 from segdmp.experiments import (
     CONDITIONS,
@@ -282,6 +283,15 @@ def test_a_file_of_other_settings_or_damaged_is_refused(tmp_path, calls):
         run_table2(["usb"], 1, seed=3, methods=["segmented"], out_dir=tmp_path)
     path = tmp_path / "demonstrations" / "usb-000.json"
     stored = json.loads(path.read_text())
+    # a file without the contact breaking threshold was made in Bullet's own contact model
+    assert stored["contact_breaking_threshold_m"] == sim.CONTACT_BREAKING_THRESHOLD_M
+    legacy = {k: v for k, v in stored.items() if k != "contact_breaking_threshold_m"}
+    path.write_text(json.dumps(legacy))
+    with pytest.raises(
+        Table2FileError, match="contact_breaking_threshold_m is 0.02, this run needs 0.001"
+    ):
+        run_table2(["usb"], 1, seed=3, out_dir=tmp_path, executor=_fake_executor)
+    path.write_text(json.dumps(stored))
     if stored["teaching"]["success"]:
         stored["records"] = stored["records"][:-1]
         path.write_text(json.dumps(stored))
@@ -554,7 +564,7 @@ def test_a_demonstration_in_the_cell_both_methods_at_the_original_and_a_new_posi
 
 @pytest.mark.slow
 def test_the_search_rescues_a_segmented_primitive_that_meets_the_fixture_in_its_approach():
-    """USB, the first demonstrator of seed 0, its Table II goal (II) (-8.7, +6.2) mm away.
+    """USB, the ninth demonstrator of seed 0, its Table II goal (II) (-9.2, -3.4) mm away.
 
     The moved insertion approach still converges sideways as it descends and meets the
     fixture before the insertion phase, where the paper's execution is stiff: the cell stops
@@ -566,10 +576,10 @@ def test_the_search_rescues_a_segmented_primitive_that_meets_the_fixture_in_its_
     from segdmp.experiments._task_primitive import learn_segmented
     from segdmp.segment import segment_task
 
-    (seed,) = demonstration_seeds(0, "usb", 1)
+    seed = demonstration_seeds(0, "usb", 9)[8]
     (dx, dy), _ = draw_targets(seed)["position"]
     offset_m = [dx / 1000.0, dy / 1000.0, 0.0]
-    assert math.hypot(dx, dy) > 10.0
+    assert math.hypot(dx, dy) > 9.5
     demo = sim.teach("usb", seed=seed)
     primitive = learn_segmented(demo, segment_task(demo), 50)
     with pytest.raises(ValueError, match="force_control_from: 'retraction' is not a phase"):
@@ -594,6 +604,10 @@ def test_the_shipped_table_is_its_own_demonstrations_summarised():
     assert report["format"] == "segdmp-table2-report/1"
     assert report["n_demonstrations"] == 20 and report["seed"] == 0
     assert set(report["provenance"]["packages"]) >= {"numpy", "pybullet", "torch"}
+    # made in the cell the kit runs today (the default contact breaking threshold)
+    assert (
+        report["contact_breaking_threshold_m"] == sim.CellConfig("usb").contact_breaking_threshold_m
+    )
     assert {d["task"] for d in report["demonstrations"]} == set(report["tasks"])
     again = json.loads(json.dumps(summarize_table2(report["demonstrations"])))
     assert again == report["summary"]

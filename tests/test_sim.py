@@ -323,10 +323,10 @@ def test_every_task_replays_its_own_demonstration(task, seed):
 
 @pytest.mark.slow
 def test_a_replay_that_presses_past_the_force_limit_fails_as_force_limit():
-    # pipe seed 4: the part wedged at 1 mm depth and the human pushed it in at 31 N of contact;
-    # the stiff replay needs ~80 N there, and the cell stops it at the force limit
-    demo = sim.teach("pipe", seed=4)
-    assert demo.metadata["outcome"]["peak_force_N"] > 30.0
+    # usb seed 5: the human pressed the plug in at over 100 N of contact before it gave way; the
+    # stiff replay presses past the limit, and the cell stops it there
+    demo = sim.teach("usb", seed=5)
+    assert demo.metadata["outcome"]["peak_force_N"] > 100.0
     outcome = sim.replay(demo, force_control=False)
     assert outcome.failure == "force_limit", outcome.to_dict()
     assert outcome.force_limit_N > sim.PART_FORCE_LIMIT_N

@@ -104,6 +104,26 @@ def test_a_cell_without_a_contact_breaking_threshold_is_bullets():
     assert CellConfig.from_metadata({"task": "usb"}).contact_breaking_threshold_m == bullet
     let_go = CellConfig("usb", contact_breaking_threshold_m=sim.CONTACT_BREAKING_THRESHOLD_M)
     assert CellConfig.from_dict(let_go.to_dict()) == let_go
+    # the kit's cell lets go at 1 mm and says so in every recording
+    assert CellConfig("usb") == let_go
+    assert let_go.to_dict()["contact_breaking_threshold_m"] == sim.CONTACT_BREAKING_THRESHOLD_M
+    # teach takes it beside the other cell fields, not beside a whole config
+    with pytest.raises(ValueError, match="give either config= or contact_breaking_threshold_m"):
+        sim.teach(config=let_go, contact_breaking_threshold_m=0.02)
+
+
+def test_dataset_recipes_teach_in_bullets_cell_unless_they_say_otherwise(monkeypatch):
+    # the shipped datasets were made there; their checksums hold only in that cell
+    from segdmp.datasets import _generate
+
+    taught = []
+    monkeypatch.setattr(sim, "teach", lambda task, style=None, **kwargs: taught.append(kwargs))
+    _generate._sim_teach("usb", seed=3)
+    _generate._sim_teach("usb", seed=3, contact_breaking_threshold_m=0.005)
+    assert taught == [
+        {"seed": 3, "contact_breaking_threshold_m": sim.BULLET_CONTACT_BREAKING_THRESHOLD_M},
+        {"seed": 3, "contact_breaking_threshold_m": 0.005},
+    ]
 
 
 def test_cell_config_needs_a_task():

@@ -389,7 +389,10 @@ def test_outside_its_window_the_guard_leaves_the_clock_alone():
 
 @pytest.fixture(scope="module")
 def pipe_seed_3() -> Demonstration:
-    return sim.teach("pipe", seed=3)
+    # taught in Bullet's own cell, where this teaching recorded a plunge and its replays jam
+    return sim.teach(
+        "pipe", seed=3, contact_breaking_threshold_m=sim.BULLET_CONTACT_BREAKING_THRESHOLD_M
+    )
 
 
 @pytest.mark.slow

@@ -306,10 +306,13 @@ def test_the_tilt_search_leaves_a_good_replay_alone_and_gives_up_cleanly(usb_dem
 
 @pytest.mark.slow
 def test_a_guarded_tilt_search_frees_a_ring_that_wedged_at_the_bore_entry():
-    # ring seed 4: the guard keeps its replay off the force limit, but the ring wedges just past
-    # the 1 mm chamfer, tilted in the grasp, and the path waits; the wait without progress is the
-    # stall, and rocking the ring about its lower face frees it
-    demo = sim.teach("ring", seed=4)
+    # ring seed 4, taught and replayed in Bullet's own contact model: the guard keeps its replay
+    # off the force limit, but the ring wedges just past the 1 mm chamfer, tilted in the grasp,
+    # and the path waits; the wait without progress is the stall, and rocking the ring about its
+    # lower face frees it
+    demo = sim.teach(
+        "ring", seed=4, contact_breaking_threshold_m=sim.BULLET_CONTACT_BREAKING_THRESHOLD_M
+    )
     guarded = sim.replay(demo, controller="guarded-force-control")
     assert not guarded.success and guarded.failure != "force_limit", guarded.to_dict()
     searched = sim.replay(demo, controller="guarded-tilt-search")

@@ -116,9 +116,14 @@ def split_folder(dataset: str, split: str, root: str | Path) -> Path:
 
 
 def _sim_teach(task: str, style=None, **kwargs) -> Demonstration:
-    """:func:`segdmp.sim.teach` with the style given as data (imported only in the worker)."""
-    from segdmp.sim import DemonstratorStyle, teach
+    """:func:`segdmp.sim.teach` with the style given as data (imported only in the worker).
 
+    In Bullet's own contact breaking threshold unless the spec names one: the cell that
+    ``insertion-v1`` and ``pick-place-v1`` were made in, which their checksums pin.
+    """
+    from segdmp.sim import BULLET_CONTACT_BREAKING_THRESHOLD_M, DemonstratorStyle, teach
+
+    kwargs.setdefault("contact_breaking_threshold_m", BULLET_CONTACT_BREAKING_THRESHOLD_M)
     return teach(task, style=None if style is None else DemonstratorStyle(**style), **kwargs)
 
 

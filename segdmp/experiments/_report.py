@@ -42,8 +42,13 @@ __all__ = [
 def generalization_report(
     records: Iterable, *, task: str, seed: int, force_control: bool, n_kernels: int = 50
 ) -> dict:
-    """The JSON-ready report of a sweep: settings, :func:`provenance` and the records' dicts."""
+    """The JSON-ready report of a sweep: settings, :func:`provenance` and the records' dicts.
+
+    The settings include the cell's ``contact_breaking_threshold_m`` (the sweep runs in the
+    default :class:`segdmp.sim.CellConfig`); a report without it ran with Bullet's own.
+    """
     from segdmp._environment import provenance
+    from segdmp.sim import CONTACT_BREAKING_THRESHOLD_M
 
     return {
         "format": REPORT_FORMAT,
@@ -51,6 +56,7 @@ def generalization_report(
         "seed": int(seed),
         "force_control": bool(force_control),
         "n_kernels": int(n_kernels),
+        "contact_breaking_threshold_m": CONTACT_BREAKING_THRESHOLD_M,
         "provenance": provenance(),
         "records": [r if isinstance(r, dict) else r.to_dict() for r in records],
     }
@@ -86,7 +92,31 @@ def read_generalization_report(path: str | Path) -> dict:
                 isinstance(value, float) and not math.isfinite(value)
             ):
                 raise ValueError(f"{path}: records[{n}].{field} = {value!r} is not valid")
+    report["contact_breaking_threshold_m"] = _contact_threshold_m(report, path)
     return report
+
+
+def _contact_threshold_m(report: dict, path: str | Path) -> float:
+    """A report's ``contact_breaking_threshold_m``: Bullet's own when the report has none."""
+    from segdmp.sim import BULLET_CONTACT_BREAKING_THRESHOLD_M
+
+    value = report.get("contact_breaking_threshold_m", BULLET_CONTACT_BREAKING_THRESHOLD_M)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f"{path}: contact_breaking_threshold_m = {value!r} is not a number")
+    return float(value)
+
+
+def _cell_difference(report: dict) -> list[str]:
+    """Why a report's records cannot be this cell's: another contact breaking threshold."""
+    from segdmp.sim import CONTACT_BREAKING_THRESHOLD_M
+
+    stored = _contact_threshold_m(report, "report")
+    if stored == CONTACT_BREAKING_THRESHOLD_M:
+        return []
+    return [
+        f"the report was made with a contact breaking threshold of {stored:g} m, the cell's "
+        f"is {CONTACT_BREAKING_THRESHOLD_M:g} m: another cell, nothing to compare"
+    ]
 
 
 def compare_with_report(records: Sequence, report: dict) -> tuple[list[str], list[str]]:
@@ -99,12 +129,16 @@ def compare_with_report(records: Sequence, report: dict) -> tuple[list[str], lis
     Returns
     -------
     differences : list of str
-        One line per row that disagrees, naming the run and the field.
+        One line per row that disagrees, naming the run and the field (or one line when the
+        report was made in another cell: another contact breaking threshold).
     environment : list of str
         How this environment differs from the report's (empty: the same one).
     """
     from segdmp._environment import provenance_differences
 
+    cell = _cell_difference(report)
+    if cell:
+        return cell, provenance_differences(report.get("provenance"))
     environment = provenance_differences(report.get("provenance"))
     by_key = {(r["method"], r["axis"], float(r["offset_mm"])): r for r in report["records"]}
     differences = []

@@ -343,6 +343,8 @@ def run_demonstration(
 
 
 def _settings(task, index, demo_seed, seed, methods, n_kernels, force_control) -> dict:
+    from segdmp.sim import CONTACT_BREAKING_THRESHOLD_M
+
     return {
         "format": DEMONSTRATION_FORMAT,
         "task": task,
@@ -352,7 +354,18 @@ def _settings(task, index, demo_seed, seed, methods, n_kernels, force_control) -
         "methods": [m.name for m in methods],
         "n_kernels": int(n_kernels),
         "force_control": bool(force_control),
+        "contact_breaking_threshold_m": CONTACT_BREAKING_THRESHOLD_M,
     }
+
+
+def _stored_setting(stored: dict, key: str):
+    """A demonstration file's setting; a file without the contact breaking threshold was
+    made with Bullet's own."""
+    from segdmp.sim import BULLET_CONTACT_BREAKING_THRESHOLD_M
+
+    if key == "contact_breaking_threshold_m":
+        return stored.get(key, BULLET_CONTACT_BREAKING_THRESHOLD_M)
+    return stored.get(key)
 
 
 def _demonstration_path(out_dir: Path, task: str, index: int) -> Path:
@@ -372,9 +385,9 @@ def _read_existing(path: Path, expected: dict) -> tuple[dict, list[str]]:
     if not isinstance(stored, dict):
         raise Table2FileError(f"{path}: not a demonstration file")
     for key, value in expected.items():
-        if key != "methods" and stored.get(key) != value:
+        if key != "methods" and _stored_setting(stored, key) != value:
             raise Table2FileError(
-                f"{path}: {key} is {stored.get(key)!r}, this run needs {value!r}; "
+                f"{path}: {key} is {_stored_setting(stored, key)!r}, this run needs {value!r}; "
                 "use another output folder (or --force to recompute)"
             )
     methods = stored.get("methods")
@@ -640,8 +653,10 @@ def table2_report(
     n_kernels: int = 50,
 ) -> dict:
     """The JSON-ready report: settings, :func:`~segdmp._environment.provenance`, the summary,
-    the paper's Table II, and every demonstration's teaching and records."""
+    the paper's Table II, and every demonstration's teaching and records (the settings include
+    the cell's ``contact_breaking_threshold_m``; a report without it ran with Bullet's own)."""
     from segdmp._environment import provenance
+    from segdmp.sim import CONTACT_BREAKING_THRESHOLD_M
 
     return {
         "format": TABLE2_FORMAT,
@@ -653,6 +668,7 @@ def table2_report(
         "n_kernels": int(n_kernels),
         "max_offset_mm": MAX_OFFSET_MM,
         "max_yaw_deg": MAX_YAW_DEG,
+        "contact_breaking_threshold_m": CONTACT_BREAKING_THRESHOLD_M,
         "provenance": provenance(),
         "summary": summarize_table2(demonstrations),
         "paper_table2": {task: dict(rates) for task, rates in PAPER_TABLE2.items()},

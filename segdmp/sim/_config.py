@@ -45,11 +45,13 @@ MAX_PHYSICS_HZ = 2000
 MAX_GAIN = 1e5
 """Largest joint gain accepted (N m/rad and N m s/rad; the stiffest preset uses 6000)."""
 BULLET_CONTACT_BREAKING_THRESHOLD_M = 0.02
-"""Bullet's own contact breaking threshold, the cell's default (see :class:`CellConfig`)."""
+"""Bullet's own contact breaking threshold (see :class:`CellConfig`): the cell of recordings
+without the key, and of the shipped datasets ``insertion-v1`` and ``pick-place-v1``."""
 CONTACT_BREAKING_THRESHOLD_M = 0.001
-"""A contact breaking threshold below the parts' features (clearances of 0.15-0.5 mm, chamfers
-of 0.3-1 mm are the scale; a part sliding at 500 mm/s moves 1 mm a 500 Hz step): with it a
-contact found on a chamfer is let go once the part has slid past it (see :class:`CellConfig`)."""
+"""The cell's contact breaking threshold, below the parts' features (clearances of 0.15-0.5 mm,
+chamfers of 0.3-1 mm are the scale; a part sliding at 500 mm/s moves 1 mm a 500 Hz step): with
+it a contact found on a chamfer is let go once the part has slid past it (see
+:class:`CellConfig`)."""
 
 
 class CellConfigError(ValueError):
@@ -156,16 +158,15 @@ class CellConfig:
     contact_breaking_threshold_m : float
         Bullet's contact breaking threshold, m: a contact point is kept from step to step
         (Bullet's persistent manifold) until its bodies move this far apart or along each
-        other. Bullet's 20 mm (:data:`BULLET_CONTACT_BREAKING_THRESHOLD_M`, the default) is
-        more than any feature of these parts: a point found while a part slid down a chamfer
-        stays after the part has passed it and pushes back at a penetration the geometry does
-        not have. The guarded replay of pipe seed 3 is held that way at the bore's entry
-        (``jammed`` about 1 mm deep, over 40 N of contact); with
-        :data:`CONTACT_BREAKING_THRESHOLD_M` (1 mm) it seats (both in
-        ``tests/test_sim_force_control.py``; ``bench/replay_success.py
-        --contact-breaking-threshold-m`` measures every task). In [0.1 mm, 20 mm]; recorded in
-        :meth:`to_dict` only when it is not Bullet's, so recordings made before the key existed
-        read back as what they were.
+        other. Default :data:`CONTACT_BREAKING_THRESHOLD_M` (1 mm). Bullet's own 20 mm
+        (:data:`BULLET_CONTACT_BREAKING_THRESHOLD_M`) is more than any feature of these parts:
+        a point found while a part slid down a chamfer stays after the part has passed it and
+        pushes back at a penetration the geometry does not have. A guarded replay of pipe seed 3
+        taught with it is held that way at the bore's entry (``jammed`` about 1 mm deep, over
+        40 N of contact) and seats with 1 mm (both in ``tests/test_sim_force_control.py``;
+        ``bench/replay_success.py --contact-breaking-threshold-m`` measures every task). In
+        [0.1 mm, 20 mm]; recorded in :meth:`to_dict` only when it is not Bullet's, so
+        recordings made before the key existed read back as what they were.
     """
 
     task: str
@@ -177,7 +178,7 @@ class CellConfig:
     gains: JointGains = TEACHING_GAINS
     seed: int = 0
     visuals: bool = False
-    contact_breaking_threshold_m: float = BULLET_CONTACT_BREAKING_THRESHOLD_M
+    contact_breaking_threshold_m: float = CONTACT_BREAKING_THRESHOLD_M
 
     def __post_init__(self) -> None:
         if not isinstance(self.task, str) or self.task not in WORKPIECES:

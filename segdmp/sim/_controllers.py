@@ -308,17 +308,18 @@ class InsertionGuard:
     speed (capped at ``max_speed_mps``), above ``stop_force_N`` it waits, in between it slows.
 
     Why. A demonstration whose part stuck on the rim and then gave way records that release
-    as a plunge of several millimetres in a few ticks (the pipe taught with seed 3 moves at
-    over 100 mm/s in its insertion); a replay whose part has not given way yet follows the
-    plunge into the rim, and eq. 13 alone lets the force rise towards the reference's lead
-    over ``K_F`` (a lead of 8 mm at the default 8e-5 m/N is 100 N): that replay stops at the
-    force limit (both in ``tests/test_sim_force_control.py``). With the guard the push stays
-    near ``stop_force_N``, and a part that still does not move mostly ends as
-    ``stuck_on_rim`` or ``jammed`` instead. The force limit is on the sum of the contact's
-    normal forces, which a part held at the bore's entry makes larger than the push it feels
-    (over 40 N of contact at the 25 N stop for the pipe of seed 3, held by a contact point
-    Bullet kept from the chamfer the pipe had passed: see :class:`segdmp.sim.CellConfig`,
-    ``contact_breaking_threshold_m``), so such a replay can still reach it.
+    as a plunge of several millimetres in a few ticks (the pipe taught with seed 3 in Bullet's
+    own contact model moves at over 100 mm/s in its insertion); a replay whose part has not
+    given way yet follows the plunge into the rim, and eq. 13 alone lets the force rise
+    towards the reference's lead over ``K_F`` (a lead of 8 mm at the default 8e-5 m/N is
+    100 N): that replay stops at the force limit (both in ``tests/test_sim_force_control.py``).
+    With the guard the push stays near ``stop_force_N``, and a part that still does not move
+    mostly ends as ``stuck_on_rim`` or ``jammed`` instead. The force limit is on the sum of
+    the contact's normal forces, which a part held at the bore's entry makes larger than the
+    push it feels (over 40 N of contact at the 25 N stop for that pipe, held by a contact
+    point Bullet kept from the chamfer the pipe had passed: see
+    :class:`segdmp.sim.CellConfig`, ``contact_breaking_threshold_m``), so such a replay can
+    still reach it.
     ``bench/replay_success.py`` measures what the guard changes.
 
     A wait has an end: once the clock has run slower than :attr:`WAITING_RATE` for
@@ -406,11 +407,10 @@ class ForceControlled:
     its gain per control period is ``g = K_F k alpha`` (``K_M k_rot alpha`` for the turn). The
     arm is stiffest along its extended axis (:func:`tcp_stiffness` of
     :data:`segdmp.sim.EXECUTION_GAINS`: 45-63 kN/m and 0.9-2 kN m/rad at the tasks' goals).
-    The first default, K_F = 5e-5 m/N behind a 20 Hz filter (alpha = 0.63, g = 2.3), rang at
-    62.5 Hz (a period of two ticks) in the replay of pipe seed 1 and pressed the part onto the
-    rim; behind the 2 Hz filter (alpha = 0.096) the default gains keep g <= 0.5 along every
-    axis. The rigid-contact figure is conservative: K_F = 6.4e-4 (g = 3.9) still inserted the
-    USB plug of seed 0, with twice the tick-to-tick force change (``bench/force_control.py``
+    Behind a 20 Hz filter (alpha = 0.63) K_F = 5e-5 m/N already has g > 1 along that axis;
+    behind the 2 Hz filter (alpha = 0.096) the default gains keep g <= 0.5 along every axis.
+    The rigid-contact figure is conservative: notebook 06's gain sweep still seats the USB plug
+    of seed 0 at g = 3, ringing more, and runs away far past it (``bench/force_control.py``
     sweeps the gains in the cell).
     """
 

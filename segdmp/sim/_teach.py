@@ -23,6 +23,7 @@ _CELL_DEFAULTS = {
     "physics_hz": 500,
     "sensor": None,
     "grasp": None,
+    "contact_breaking_threshold_m": None,
 }
 
 
@@ -37,6 +38,7 @@ def teach(
     grasp: GraspModel | None = None,
     progress: bool = False,
     config: CellConfig | None = None,
+    contact_breaking_threshold_m: float | None = None,
 ) -> Demonstration:
     """A simulated human demonstrates ``task`` in the cell by kinesthetic teaching.
 
@@ -59,7 +61,10 @@ def teach(
         Show a tqdm bar of simulated seconds.
     config : CellConfig, optional
         The whole cell instead of ``task``, ``goal_offset_m``, ``goal_yaw_rad``,
-        ``physics_hz``, ``sensor`` and ``grasp`` (give one or the other).
+        ``physics_hz``, ``sensor``, ``grasp`` and ``contact_breaking_threshold_m`` (give one
+        or the other).
+    contact_breaking_threshold_m : float, optional
+        See :class:`CellConfig` (default its default, 1 mm).
 
     Returns
     -------
@@ -86,6 +91,8 @@ def teach(
             grasp=grasp if grasp is not None else GraspModel(),
             seed=seed,
         )
+        if contact_breaking_threshold_m is not None:
+            config = config.replace(contact_breaking_threshold_m=contact_breaking_threshold_m)
     else:
         if not isinstance(config, CellConfig):
             raise TypeError(f"config must be a CellConfig, got {type(config).__name__}")
@@ -97,6 +104,7 @@ def teach(
             "physics_hz": physics_hz,
             "sensor": sensor,
             "grasp": grasp,
+            "contact_breaking_threshold_m": contact_breaking_threshold_m,
         }
         clashing = [k for k, v in given.items() if v != _CELL_DEFAULTS[k]]
         if clashing:

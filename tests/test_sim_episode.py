@@ -100,6 +100,8 @@ def test_cell_config_from_dict_is_strict_and_names_the_key(change, message):
 def test_a_cell_without_a_contact_breaking_threshold_is_bullets():
     # what to_dict leaves out, and every recording made before the key existed
     bullet = sim.BULLET_CONTACT_BREAKING_THRESHOLD_M
+    assert sim.recorded_contact_threshold_m({"task": "usb"}) == bullet
+    assert sim.recorded_contact_threshold_m({"contact_breaking_threshold_m": 0.003}) == 0.003
     assert CellConfig.from_dict({"task": "usb"}).contact_breaking_threshold_m == bullet
     assert CellConfig.from_metadata({"task": "usb"}).contact_breaking_threshold_m == bullet
     let_go = CellConfig("usb", contact_breaking_threshold_m=sim.CONTACT_BREAKING_THRESHOLD_M)

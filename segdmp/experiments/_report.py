@@ -98,9 +98,9 @@ def read_generalization_report(path: str | Path) -> dict:
 
 def _contact_threshold_m(report: dict, path: str | Path) -> float:
     """A report's ``contact_breaking_threshold_m``: Bullet's own when the report has none."""
-    from segdmp.sim import BULLET_CONTACT_BREAKING_THRESHOLD_M
+    from segdmp.sim import recorded_contact_threshold_m
 
-    value = report.get("contact_breaking_threshold_m", BULLET_CONTACT_BREAKING_THRESHOLD_M)
+    value = recorded_contact_threshold_m(report)
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise ValueError(f"{path}: contact_breaking_threshold_m = {value!r} is not a number")
     return float(value)
@@ -136,10 +136,10 @@ def compare_with_report(records: Sequence, report: dict) -> tuple[list[str], lis
     """
     from segdmp._environment import provenance_differences
 
+    environment = provenance_differences(report.get("provenance"))
     cell = _cell_difference(report)
     if cell:
-        return cell, provenance_differences(report.get("provenance"))
-    environment = provenance_differences(report.get("provenance"))
+        return cell, environment
     by_key = {(r["method"], r["axis"], float(r["offset_mm"])): r for r in report["records"]}
     differences = []
     for record in records:

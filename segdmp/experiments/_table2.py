@@ -359,12 +359,12 @@ def _settings(task, index, demo_seed, seed, methods, n_kernels, force_control) -
 
 
 def _stored_setting(stored: dict, key: str):
-    """A demonstration file's setting; a file without the contact breaking threshold was
-    made with Bullet's own."""
-    from segdmp.sim import BULLET_CONTACT_BREAKING_THRESHOLD_M
+    """A demonstration file's setting (:func:`segdmp.sim.recorded_contact_threshold_m` for
+    the contact breaking threshold, which files made before the key lack)."""
+    from segdmp.sim import recorded_contact_threshold_m
 
     if key == "contact_breaking_threshold_m":
-        return stored.get(key, BULLET_CONTACT_BREAKING_THRESHOLD_M)
+        return recorded_contact_threshold_m(stored)
     return stored.get(key)
 
 

@@ -78,6 +78,7 @@ from segdmp.sim._config import (
     CellConfig,
     CellConfigError,
     JointGains,
+    recorded_contact_threshold_m,
 )
 from segdmp.sim._controllers import (
     CONTROLLERS,
@@ -141,6 +142,7 @@ __all__ = [
     "CellConfigError",
     "BULLET_CONTACT_BREAKING_THRESHOLD_M",
     "CONTACT_BREAKING_THRESHOLD_M",
+    "recorded_contact_threshold_m",
     "JointGains",
     "TEACHING_GAINS",
     "EXECUTION_GAINS",

@@ -36,6 +36,7 @@ __all__ = [
     "MAX_PHYSICS_HZ",
     "BULLET_CONTACT_BREAKING_THRESHOLD_M",
     "CONTACT_BREAKING_THRESHOLD_M",
+    "recorded_contact_threshold_m",
 ]
 
 MAX_GOAL_OFFSET_M = 0.2
@@ -52,6 +53,13 @@ CONTACT_BREAKING_THRESHOLD_M = 0.001
 chamfers of 0.3-1 mm are the scale; a part sliding at 500 mm/s moves 1 mm a 500 Hz step): with
 it a contact found on a chamfer is let go once the part has slid past it (see
 :class:`CellConfig`)."""
+
+
+def recorded_contact_threshold_m(record: Mapping[str, Any]) -> Any:
+    """The ``contact_breaking_threshold_m`` a record names (a cell's :meth:`CellConfig.to_dict`,
+    a report, a Table II file): Bullet's own when it names none, as everything recorded before
+    the key existed was made with it (unchecked; :class:`CellConfig` checks the value)."""
+    return record.get("contact_breaking_threshold_m", BULLET_CONTACT_BREAKING_THRESHOLD_M)
 
 
 class CellConfigError(ValueError):
@@ -282,8 +290,7 @@ class CellConfig:
         if "task" not in data:
             raise CellConfigError("cell config: 'task' is missing")
         kwargs: dict[str, Any] = {k: v for k, v in data.items() if k not in _NESTED}
-        # a recording without the key was made with Bullet's threshold, whatever the default
-        kwargs.setdefault("contact_breaking_threshold_m", BULLET_CONTACT_BREAKING_THRESHOLD_M)
+        kwargs["contact_breaking_threshold_m"] = recorded_contact_threshold_m(data)
         for key, kind in _NESTED.items():
             if key in data:
                 kwargs[key] = _nested(kind, data[key], key)

@@ -12,7 +12,9 @@ insertion task (:func:`segdmp.experiments.demonstration_seeds`, master seed 0, a
 table), this teaches the task with the stiff grasp, learns ``--method`` and executes it at the
 condition (I) and (III) targets of :func:`segdmp.experiments.draw_targets`, with the stiff grasp
 and with each ``--limits`` cap, in one run. It prints successes per task, condition and grasp,
-and the failure kinds. Teachings that fail are left out, as in Table II.
+and the failure kinds. Teachings that fail are left out, as in Table II. Table II's own
+``compliant-grasp`` condition runs every method at the (III) targets with one of these caps
+(``segdmp.experiments.COMPLIANT_GRASP_FORCE_LIMIT_N``, 20 N); this bench compares caps.
 """
 
 from __future__ import annotations

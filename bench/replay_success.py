@@ -14,7 +14,8 @@ P-controller of eqs. 13-14 in the insertion (``force_control=True``), and with t
 and an :class:`segdmp.sim.InsertionGuard` slowing the path's clock while the part pushes back
 (``controller="guarded-force-control"``), and with the guard and a search (spiral or tilt)
 that starts when the guarded insertion waits without progress (``--methods`` picks some of
-these). A run succeeds when the part
+these; the spiral one is ``segdmp.sim.REPLAY_CONTROLLER``, what ``sim.replay`` and ``segdmp
+replay`` use unless told otherwise). A run succeeds when the part
 is seated and its contact force never exceeded ``segdmp.sim.PART_FORCE_LIMIT_N`` (above it the
 cell stops and the run fails as ``force_limit``). One table: per workpiece and method, successes,
 the largest and the median peak contact force, and the failures; the teaching peaks beside them.
@@ -152,6 +153,9 @@ def main() -> int:
             f"{'all':<11}{method:<15}{ok:>5}/{len(rows):<3}{max(peaks):>8.1f}"
             f"{statistics.median(peaks):>10.1f}  ({100 * ok / len(rows):.1f} % success)"
         )
+    default = [m[0] for m in methods if m[1] and m[2] == sim.REPLAY_CONTROLLER]
+    if default:
+        print(f"{default[0]}: what sim.replay and segdmp replay use ({sim.REPLAY_CONTROLLER})")
     untaught = [r for r in results if not r[6] and r[2] == methods[0][0]]
     if untaught:
         print(

@@ -223,3 +223,8 @@ def test_an_execution_with_a_compliant_grasp_records_it(
     )
     assert usb_height_at_its_goal.recording.metadata["grasp"] == {"force_limit_N": None}
     assert compliant.recording.metadata["grasp"] == {"force_limit_N": 20.0}
+    tilted = sim.GraspModel(20.0, tilt_rad=0.05)
+    assert sim.CellConfig("usb", grasp=tilted).to_dict()["grasp"] == {
+        "force_limit_N": 20.0,
+        "tilt_rad": 0.05,
+    }

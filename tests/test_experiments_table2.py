@@ -18,11 +18,15 @@ from hypothesis import strategies as st
 from segdmp import sim
 from segdmp.cli import main
 from segdmp.experiments import (
+    COMPLIANT_GRASP_FORCE_LIMIT_N,
     CONDITIONS,
+    MAX_GRASP_TILT_DEG,
     METHODS,
+    PAPER_CONDITIONS,
     PAPER_TABLE2,
     Table2FileError,
     demonstration_seeds,
+    draw_grasp_tilt_deg,
     draw_targets,
     format_table2,
     run_table2,
@@ -99,6 +103,10 @@ def test_targets_lie_within_the_bounds_and_follow_the_seed(seed):
     assert set(targets) == set(CONDITIONS)
     assert targets["original"] == ((0.0, 0.0), 0.0)
     assert targets["position"][1] == 0.0
+    # the grasp conditions meet (III)'s target: the grasp is the only difference
+    assert targets["compliant-grasp"] == targets["position+rotation"]
+    assert targets["tilted-grasp"] == targets["position+rotation"]
+    assert abs(draw_grasp_tilt_deg(seed)) <= MAX_GRASP_TILT_DEG
     for condition in ("position", "position+rotation"):
         (dx, dy), yaw = targets[condition]
         assert math.hypot(dx, dy) <= MAX_OFFSET_MM
@@ -115,6 +123,8 @@ def test_targets_spread_over_the_disc_and_the_yaw_range():
     # Uniform over the disc: about a quarter of the draws inside half the radius.
     inner = sum(r < MAX_OFFSET_MM / 2 for r in radii) / len(radii)
     assert 0.18 < inner < 0.32
+    tilts = [draw_grasp_tilt_deg(s) for s in range(400)]
+    assert min(tilts) < -0.9 * MAX_GRASP_TILT_DEG and max(tilts) > 0.9 * MAX_GRASP_TILT_DEG
 
 
 # -- the summary ---------------------------------------------------------------------------------
@@ -206,10 +216,11 @@ def test_the_paper_table_is_transcribed_consistently():
         found = []
         for n3 in range(24 * pieces, 27 * pieces + 1):
             n = (9 * pieces, 27 * pieces, n3)
-            k = [round(rates[c] * m) for c, m in zip(CONDITIONS, n, strict=True)]
+            k = [round(rates[c] * m) for c, m in zip(PAPER_CONDITIONS, n, strict=True)]
             if (
                 all(
-                    abs(rates[c] - kc / m) < 6e-5 for c, kc, m in zip(CONDITIONS, k, n, strict=True)
+                    abs(rates[c] - kc / m) < 6e-5
+                    for c, kc, m in zip(PAPER_CONDITIONS, k, n, strict=True)
                 )
                 and abs(rates["total"] - sum(k) / sum(n)) < 6e-5
             ):
@@ -221,22 +232,22 @@ def test_the_paper_table_is_transcribed_consistently():
 CALLS: list[tuple[str, int]] = []
 
 
-def _fake_executor(task, demo_seed, methods, n_kernels, force_control):
+def _fake_executor(task, demo_seed, methods, n_kernels, force_control, conditions=CONDITIONS):
     """What ``run_demonstration`` returns, made up from the seed, without the simulator."""
     CALLS.append((task, demo_seed))
     if demo_seed % 5 == 0:
         return {"teaching": {"success": False, "failure": "jammed"}, "records": []}
     records = [
         _record(task, demo_seed, c, m.name, (demo_seed + k) % 3 != 0, "jammed")
-        for k, (m, c) in enumerate((m, c) for m in methods for c in CONDITIONS)
+        for k, (m, c) in enumerate((m, c) for m in methods for c in conditions)
     ]
     return {"teaching": {"success": True, "failure": None}, "records": records}
 
 
-def _interrupting_executor(task, demo_seed, methods, n_kernels, force_control):
+def _interrupting_executor(task, demo_seed, methods, n_kernels, force_control, conditions):
     if len(CALLS) == 2:
         raise KeyboardInterrupt
-    return _fake_executor(task, demo_seed, methods, n_kernels, force_control)
+    return _fake_executor(task, demo_seed, methods, n_kernels, force_control, conditions)
 
 
 @pytest.fixture
@@ -354,18 +365,27 @@ def test_a_method_can_be_added_without_changing_the_loop(tmp_path, calls):
 
 
 METHOD_CALLS: list[tuple[int, tuple[str, ...]]] = []
+CONDITION_CALLS: list[tuple[int, tuple[str, ...], tuple[str, ...]]] = []
 
 
-def _per_method_executor(task, demo_seed, methods, n_kernels, force_control):
+def _per_method_executor(task, demo_seed, methods, n_kernels, force_control, conditions):
     """As :func:`_fake_executor`, but each record depends only on its method and condition,
-    so that a method run alone gives the records it gives beside the others."""
+    so that a method or a condition run alone gives the records it gives beside the others."""
     METHOD_CALLS.append((demo_seed, tuple(m.name for m in methods)))
+    CONDITION_CALLS.append((demo_seed, tuple(m.name for m in methods), tuple(conditions)))
     if demo_seed % 5 == 0:
         return {"teaching": {"success": False, "failure": "jammed"}, "records": []}
     records = [
-        _record(task, demo_seed, c, m.name, (demo_seed + len(m.name) + k) % 3 != 0, "jammed")
+        _record(
+            task,
+            demo_seed,
+            c,
+            m.name,
+            (demo_seed + len(m.name) + CONDITIONS.index(c)) % 3 != 0,
+            "jammed",
+        )
         for m in methods
-        for k, c in enumerate(CONDITIONS)
+        for c in conditions
     ]
     return {"teaching": {"success": True, "failure": None}, "records": records}
 
@@ -393,12 +413,63 @@ def test_a_method_added_to_a_finished_run_is_the_only_work_done(tmp_path):
         run(methods=two, out_dir=tmp_path / "added")
 
 
+def _as_the_paper_conditions_only(folder):
+    """Turn a run's files into ones written before the grasp conditions existed."""
+    for path in sorted((folder / "demonstrations").iterdir()):
+        stored = json.loads(path.read_text())
+        del stored["conditions"], stored["compliant_grasp_force_limit_N"]
+        del stored["max_grasp_tilt_deg"]
+        stored["records"] = [r for r in stored["records"] if r["condition"] in PAPER_CONDITIONS]
+        path.write_text(json.dumps(stored, indent=2) + "\n")
+
+
+def test_a_condition_added_to_a_finished_run_is_the_only_work_done(tmp_path):
+    two = ["regular", "segmented"]
+    run = functools.partial(
+        run_table2, ["usb", "pipe"], 3, seed=3, methods=two, executor=_per_method_executor
+    )
+    CONDITION_CALLS.clear()
+    at_once = run(out_dir=tmp_path / "at-once")
+    taught = sorted({seed for seed, _, _ in CONDITION_CALLS if seed % 5 != 0})
+    run(out_dir=tmp_path / "added")
+    _as_the_paper_conditions_only(tmp_path / "added")
+    CONDITION_CALLS.clear()
+    added = run(out_dir=tmp_path / "added")
+    # every held method, under the new conditions only, for the taught demonstrations only
+    added_conditions = CONDITIONS[len(PAPER_CONDITIONS) :]
+    assert sorted(CONDITION_CALLS) == [(seed, tuple(two), added_conditions) for seed in taught]
+    assert added == at_once
+    for path in sorted((tmp_path / "at-once" / "demonstrations").iterdir()):
+        assert (tmp_path / "added" / "demonstrations" / path.name).read_bytes() == path.read_bytes()
+    # a file that lacks a method and a condition is computed again whole
+    _as_the_paper_conditions_only(tmp_path / "added")
+    CONDITION_CALLS.clear()
+    three = [*two, "segmented+search"]
+    run(methods=three, out_dir=tmp_path / "added")
+    assert {c for _, m, c in CONDITION_CALLS} == {CONDITIONS}
+    assert {m for _, m, _ in CONDITION_CALLS} == {tuple(three)}
+    assert sorted(seed for seed, _, _ in CONDITION_CALLS) == taught
+
+
+def test_a_file_of_another_compliant_grasp_is_refused(tmp_path, calls):
+    run_table2(["usb"], 2, seed=3, out_dir=tmp_path, executor=_fake_executor)
+    for path in (tmp_path / "demonstrations").iterdir():
+        stored = json.loads(path.read_text())
+        stored["compliant_grasp_force_limit_N"] = 40.0
+        path.write_text(json.dumps(stored))
+    with pytest.raises(
+        Table2FileError,
+        match=f"grasp_force_limit_N is 40.0, this run needs {COMPLIANT_GRASP_FORCE_LIMIT_N}",
+    ):
+        run_table2(["usb"], 2, seed=3, out_dir=tmp_path, executor=_fake_executor)
+
+
 def test_a_teaching_that_changed_since_the_file_was_written_is_refused(tmp_path):
     run = functools.partial(run_table2, ["usb"], 1, seed=4, out_dir=tmp_path)
     (seed,) = demonstration_seeds(4, "usb", 1)
     assert seed % 5 != 0  # taught by the fake executor
 
-    def failing(task, demo_seed, methods, n_kernels, force_control):
+    def failing(task, demo_seed, methods, n_kernels, force_control, conditions):
         return {"teaching": {"success": False, "failure": "dropped"}, "records": []}
 
     run(methods=["regular"], executor=_per_method_executor)
@@ -493,6 +564,16 @@ def test_cli_writes_a_report_with_provenance_and_resumes(tmp_path, capsys, fake_
     assert report["paper_table2"]["usb"]["position"] == 0.7778
     assert json.loads((tmp_path / "table2.json").read_text())["summary"] == report["summary"]
     assert len(fake_run) == 2
+    # the report names the command that makes it, without the folder or the workers
+    from segdmp.cli import build_parser
+
+    command = report["command"].split()
+    assert command[:3] == ["segdmp", "experiment", "table2"] and str(tmp_path) not in command
+    again = build_parser().parse_args(command[1:])
+    assert (again.tasks, again.n, again.seed) == (["usb"], 2, 3)
+    from segdmp.cli._experiment import TABLE2_METHODS
+
+    assert again.methods == list(TABLE2_METHODS)
     fake_run.clear()
     assert main(argv) == 0  # the same settings: a resume, no work
     assert fake_run == [] and json.loads(capsys.readouterr().out)["summary"] == report["summary"]
@@ -537,6 +618,36 @@ def test_cli_adds_a_method_to_a_finished_table_and_refuses_an_unknown_one(
 
 
 # -- one run in the cell -------------------------------------------------------------------------
+@pytest.mark.slow
+def test_the_grasp_conditions_execute_the_third_target_with_soft_and_tilted_pads(monkeypatch):
+    from types import SimpleNamespace
+
+    from segdmp.experiments import _generalization, run_demonstration
+
+    executed = []
+
+    def spy(primitive, task, offset_m, yaw_rad, force_control=True, seed=0, grasp=None, **kw):
+        executed.append((tuple(offset_m), yaw_rad, grasp))
+        outcome = SimpleNamespace(
+            success=False, failure="jammed", peak_force_N=1.0, insertion_path_m=[]
+        )
+        return outcome, None, None
+
+    monkeypatch.setattr(_generalization, "execute_primitive", spy)
+    (seed,) = demonstration_seeds(0, "usb", 1)
+    conditions = ("position+rotation", "compliant-grasp", "tilted-grasp")
+    result = run_demonstration("usb", seed, [METHODS["segmented"]], conditions=conditions)
+    assert [r["condition"] for r in result["records"]] == list(conditions)
+    (stiff_target, stiff_yaw, stiff), (soft_target, soft_yaw, soft), tilted = executed
+    assert stiff is None
+    assert soft == sim.GraspModel(COMPLIANT_GRASP_FORCE_LIMIT_N)
+    assert (soft_target, soft_yaw) == (stiff_target, stiff_yaw) == tilted[:2]
+    tilt_deg = draw_grasp_tilt_deg(seed)
+    assert tilted[2] == sim.GraspModel(COMPLIANT_GRASP_FORCE_LIMIT_N, math.radians(tilt_deg))
+    assert result["records"][2]["grasp_tilt_deg"] == round(tilt_deg, 3)
+    assert "grasp_tilt_deg" not in result["records"][1]
+
+
 @pytest.mark.slow
 def test_a_demonstration_in_the_cell_both_methods_at_the_original_and_a_new_position():
     from segdmp.experiments import run_demonstration
@@ -617,6 +728,17 @@ def test_the_shipped_table_is_its_own_demonstrations_summarised():
     from segdmp.cli._experiment import TABLE2_METHODS
 
     assert report["methods"] == list(TABLE2_METHODS)
+    assert report["command"] == " ".join(
+        [
+            "segdmp experiment table2 --tasks usb usb-b pipe ring square-peg",
+            "--n 20 --seed 0 --methods",
+            *TABLE2_METHODS,
+        ]
+    )
+    # the grasp conditions, and the grasps they were run with
+    assert report["conditions"] == list(CONDITIONS)
+    assert report["compliant_grasp_force_limit_N"] == COMPLIANT_GRASP_FORCE_LIMIT_N
+    assert report["max_grasp_tilt_deg"] == MAX_GRASP_TILT_DEG
     for demo in report["demonstrations"]:
         cells = sorted((r["method"], r["condition"]) for r in demo["records"])
         assert cells == sorted((m, c) for m in TABLE2_METHODS for c in CONDITIONS), demo["index"]

@@ -210,7 +210,7 @@ def test_force_control_replay_succeeds(usb_demo):
 def test_default_force_control_removes_force_at_the_original_goal(usb_demo, usb_replay):
     # usb seed 0: the stiff replay peaks at 37.5 N, the default execution at 27.6 N
     # (bench/replay_success.py prints the rate over many seeds)
-    controlled = sim.replay(usb_demo)
+    controlled = sim.replay(usb_demo, controller="force-control")
     assert controlled.success and usb_replay.success, controlled.to_dict()
     assert controlled.recording.metadata["controller"] == "force-control"
     assert controlled.peak_force_N < 0.85 * usb_replay.peak_force_N, (
@@ -334,6 +334,15 @@ def test_a_replay_that_presses_past_the_force_limit_fails_as_force_limit():
     assert start - 0.5 <= outcome.force_limit_time_s <= end
     # the cell stopped there: nothing was recorded after the tick above the limit
     assert outcome.recording.t_s[-1] <= outcome.force_limit_time_s + 1e-9
+    # eqs. 13-14 alone follow the recorded plunge into the rim as well; the replay's own
+    # controller waits for the part instead and seats it well under the limit
+    plain = sim.replay(demo, controller="force-control")
+    assert plain.failure == "force_limit", plain.to_dict()
+    default = sim.replay(demo)
+    assert default.recording.metadata["controller"] == sim.REPLAY_CONTROLLER
+    assert default.success and default.peak_force_N < 0.5 * sim.PART_FORCE_LIMIT_N, (
+        default.to_dict()
+    )
 
 
 @pytest.mark.slow

@@ -14,9 +14,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from segdmp import sim
+from segdmp import quaternion, sim
 from segdmp.data import Demonstration, Phase
 from segdmp.sim import CellConfig, CellConfigError
+from segdmp.sim._cell import TOOL_DOWN
 
 _REPO = Path(__file__).resolve().parents[1]
 
@@ -296,6 +297,10 @@ def test_replay_refuses_an_unknown_controller_and_a_broken_plugin(usb_demo, tmp_
     broken.write_text("raise RuntimeError('half-written')\n", encoding="utf-8")
     assert main(["replay", str(demo_path), "--plugin", str(broken)]) == 2
     assert "--plugin" in capsys.readouterr().err
+    # a searching controller is force control: it cannot replay stiffly
+    stiff_search = ["--no-force-control", "--controller", "spiral-search"]
+    assert main(["replay", str(demo_path), *stiff_search]) == 2
+    assert "cannot run with force_control=False" in capsys.readouterr().err
 
 
 def test_register_controller_checks_its_input():
@@ -384,3 +389,73 @@ def test_the_simulator_has_no_quaternion_code_of_its_own():
                     assert name not in quaternion_names and "quat" not in name, (
                         f"{path.name} defines {node.name}: use segdmp.quaternion"
                     )
+
+
+# -- where an insertion ends ----------------------------------------------------------------------
+def test_the_insertion_end_rule_and_the_hold_are_checked_and_stored_only_when_set():
+    with pytest.raises(ValueError, match="insertion_end must be one of release, seated"):
+        sim.GroundTruthLabels("gripper")
+    with pytest.raises(ValueError, match="insertion_end must be one of"):
+        sim.teach("usb", insertion_end="contact")
+    with pytest.raises(ValueError, match="hold_in_hole_s = 11"):
+        sim.DemonstratorStyle(hold_in_hole_s=11.0)
+    assert "hold_in_hole_s" not in sim.DemonstratorStyle().to_dict()
+    assert sim.DemonstratorStyle(hold_in_hole_s=2.0).to_dict()["hold_in_hole_s"] == 2.0
+
+
+@pytest.mark.slow
+def test_a_human_who_holds_the_seated_part_ends_the_insertion_before_the_release():
+    style = sim.DemonstratorStyle(hold_in_hole_s=2.0)
+    seated = sim.teach("usb", seed=1, style=style, insertion_end="seated")
+    released = sim.teach("usb", seed=1, style=style)
+    assert seated.metadata["outcome"]["success"], seated.metadata["outcome"]
+    assert seated.metadata["insertion_end"] == "seated" and "insertion_end" not in released.metadata
+    assert seated.metadata["style"]["hold_in_hole_s"] == 2.0
+    # the same teaching, labelled two ways
+    np.testing.assert_array_equal(seated.force_N, released.force_N)
+    ((start, end),) = seated.insertion_intervals.tolist()
+    ((start_r, release),) = released.insertion_intervals.tolist()
+    assert start == start_r
+    assert released.gripper_command[release - 1] == 1 and released.gripper_command[release] == 0
+    # the insertion ended when the plug came to rest, at least the 2 s hold before the release
+    assert release - end >= 2.0 * 125
+    assert np.all(seated.phase[start:end] == Phase.INSERTION)
+    assert seated.phase[end] != Phase.INSERTION
+
+
+# -- the part's tilt in the pads ------------------------------------------------------------------
+def test_a_tilted_grasp_turns_the_part_about_the_axis_between_the_pads():
+    from types import SimpleNamespace
+
+    from segdmp.sim._bullet import _wxyz_of_xyzw
+    from segdmp.sim._grasp import Gripper
+
+    piece = sim.workpiece("usb")
+    upright_rel = np.array([0.001, 0.002, 0.03])
+    measured = quaternion.from_matrix(TOOL_DOWN.T)  # the part upright under a tool pointing down
+    seated = {}
+    for tilt in (0.0, 0.05):
+        fake = SimpleNamespace(
+            model=sim.GraspModel(20.0, tilt_rad=tilt), _cell=SimpleNamespace(piece=piece)
+        )
+        pos, orn = Gripper._seat_in_pads(fake, upright_rel, measured[[1, 2, 3, 0]])
+        seated[tilt] = (np.asarray(pos), quaternion.to_matrix(_wxyz_of_xyzw(orn)))
+    (p0, r0), (p1, r1) = seated[0.0], seated[0.05]
+    turn = quaternion.to_matrix(quaternion.exp([0.05, 0.0, 0.0]))
+    # centred between the pads, then turned about the tool's x through the pads' centre
+    assert p0[0] == 0.0
+    np.testing.assert_allclose(p1, turn @ p0, atol=1e-15)
+    np.testing.assert_allclose(r1, turn @ r0, atol=1e-12)
+    angle = np.degrees(np.arccos(np.clip((np.trace(r0.T @ r1) - 1) / 2, -1, 1)))
+    assert angle == pytest.approx(np.degrees(0.05))
+
+
+def test_a_grasp_tilt_is_checked_and_stored_only_when_set():
+    with pytest.raises(ValueError, match="GraspModel.tilt_rad = 0.2: must be a number of at most"):
+        sim.GraspModel(tilt_rad=0.2)
+    with pytest.raises(ValueError, match="GraspModel.tilt_rad"):
+        sim.GraspModel(tilt_rad=float("nan"))
+    assert sim.GraspModel(30.0).to_dict() == {"force_limit_N": 30.0}
+    assert sim.GraspModel(tilt_rad=-0.01).to_dict() == {"force_limit_N": None, "tilt_rad": -0.01}
+    config = CellConfig("usb", grasp=sim.GraspModel(tilt_rad=-0.01))
+    assert CellConfig.from_dict(json.loads(json.dumps(config.to_dict()))) == config

@@ -405,7 +405,7 @@ def test_the_guard_keeps_a_replay_that_meets_a_recorded_plunge_off_the_force_lim
     inside = (demo.t_s >= start) & (demo.t_s <= end)
     step_mps = np.linalg.norm(np.diff(demo.position_m[inside], axis=0), axis=1) * CONTROL_HZ
     assert step_mps.max() > 0.1
-    plain = sim.replay(demo)
+    plain = sim.replay(demo, controller="force-control")
     guarded = sim.replay(demo, controller="guarded-force-control")
     assert plain.failure == "force_limit", plain.to_dict()
     assert guarded.failure != "force_limit", guarded.to_dict()
@@ -439,7 +439,10 @@ def test_contacts_that_let_go_seat_the_pipe_that_bullets_threshold_holds(pipe_se
     assert recorded.contact_breaking_threshold_m == sim.CONTACT_BREAKING_THRESHOLD_M
 
 
-def test_the_guarded_controller_is_force_control():
+@pytest.mark.parametrize(
+    "name", ["guarded-force-control", "spiral-search", "tilt-search", sim.REPLAY_CONTROLLER]
+)
+def test_a_force_controlled_controller_refuses_force_control_off(name):
     t = np.arange(50) / CONTROL_HZ
     pos = np.tile([0.45, 0.15, 0.1], (50, 1))
     quat = np.tile(quaternion.from_matrix(TOOL_DOWN), (50, 1))
@@ -448,10 +451,10 @@ def test_the_guarded_controller_is_force_control():
             (t, pos, quat),
             task="usb",
             force_control=False,
-            controller="guarded-force-control",
+            controller=name,
             insertion_window_s=(0.1, 0.3),
         )
-    assert "guarded-force-control" in sim.CONTROLLERS
+    assert name in sim.CONTROLLERS
 
 
 def test_past_the_last_pose_the_guard_lets_the_settle_run_out():

@@ -272,7 +272,7 @@ def _notes(outcome) -> dict:
 
 @pytest.mark.slow
 def test_the_spiral_search_seats_the_plug_where_the_force_controlled_replay_fails(usb_demo):
-    plain = sim.replay(usb_demo, goal_offset_m=OFFSET_M)
+    plain = sim.replay(usb_demo, goal_offset_m=OFFSET_M, controller="force-control")
     assert not plain.success and plain.failure in ("stuck_on_rim", "force_limit")
     searched = sim.replay(usb_demo, goal_offset_m=OFFSET_M, controller="spiral-search")
     notes = _notes(searched)

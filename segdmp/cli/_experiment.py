@@ -130,7 +130,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     table2 = which.add_parser(
         "table2",
         help="Table II: success rates of regular and segmented DMPs (and segmented with a "
-        "search) at the original goal, a new position, a new position and yaw",
+        "search) at the original goal, a new position, a new position and yaw, and that "
+        "last target with a compliant grasp",
     )
     table2.add_argument(
         "--tasks",
@@ -163,7 +164,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="folder for table2.json and demonstrations/ (default build/table2); a rerun "
         "reuses the demonstration files there made with the same settings and rewrites "
-        "table2.json from them; a method added to a finished run is the only method run",
+        "table2.json from them; a method or a condition added to a finished run is the only "
+        "work done",
     )
     add_force_argument(
         table2, "table2.json and the demonstration files in --out, recomputing every one,"
@@ -329,8 +331,22 @@ def run_table2_command(args: argparse.Namespace) -> int:
         raise CommandError(str(err)) from err
     except Table2FileError as err:
         raise CommandError(str(err)) from err
+    # the options that change the results; --out, --jobs, --scheduler and --json do not
+    command = " ".join(
+        [
+            "segdmp experiment table2 --tasks",
+            *tasks,
+            f"--n {args.n} --seed {args.seed} --methods",
+            *methods,
+        ]
+    )
     report = table2_report(
-        demonstrations, tasks=tasks, n_demonstrations=args.n, seed=args.seed, methods=methods
+        demonstrations,
+        tasks=tasks,
+        n_demonstrations=args.n,
+        seed=args.seed,
+        methods=methods,
+        command=command,
     )
     atomic_write_text(out / "table2.json", json.dumps(report, indent=2) + "\n")
     if args.json:

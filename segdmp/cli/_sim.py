@@ -64,10 +64,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     replay.add_argument(
         "--controller",
-        default="track",
+        default=None,
         metavar="NAME",
-        help="registered controller that follows the path (default: track, with force control "
-        "in the insertion; see --list-controllers)",
+        help="registered controller that follows the path (default: guarded-spiral-search, the "
+        "force P-controller of eqs. 13-14 in the insertion with a guard that waits while the "
+        "part pushes back and a spiral search when the wait makes no progress; force-control "
+        "for eqs. 13-14 alone; track with --no-force-control; see --list-controllers)",
     )
     replay.add_argument(
         "--no-force-control",
@@ -163,7 +165,7 @@ def run_replay(args: argparse.Namespace) -> int:
         return 0
     if args.demo is None:
         raise CommandError("give a demonstration file (or --list-controllers)")
-    if args.controller not in sim.CONTROLLERS:
+    if args.controller is not None and args.controller not in sim.CONTROLLERS:
         raise CommandError(
             f"--controller {args.controller!r} is not registered; registered: "
             f"{', '.join(sorted(sim.CONTROLLERS))} (a --plugin FILE.py can add one)"

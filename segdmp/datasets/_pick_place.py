@@ -122,7 +122,7 @@ class PickPlaceRecipe:
         if seed < 0:
             raise ValueError(f"seed must be >= 0, got {seed}")
         style_rng = np.random.default_rng(np.random.SeedSequence([_SEED_SALT, seed, index]))
-        style = dataclasses.asdict(DemonstratorStyle.random(style_rng))
+        style = DemonstratorStyle.random(style_rng).to_dict()
         teach_seed = int(
             np.random.SeedSequence([_SEED_SALT, seed, index, attempt]).generate_state(1)[0] >> 1
         )

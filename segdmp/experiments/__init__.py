@@ -30,13 +30,17 @@ from segdmp.experiments._report import (
     read_generalization_report,
 )
 from segdmp.experiments._table2 import (
+    COMPLIANT_GRASP_FORCE_LIMIT_N,
     CONDITIONS,
+    MAX_GRASP_TILT_DEG,
     METHODS,
+    PAPER_CONDITIONS,
     PAPER_TABLE2,
     Method,
     Table2FileError,
     Table2Record,
     demonstration_seeds,
+    draw_grasp_tilt_deg,
     draw_targets,
     execute_with_guarded_search,
     execute_with_search,
@@ -57,13 +61,17 @@ from segdmp.experiments._task_primitive import (
 )
 
 __all__ = [
+    "COMPLIANT_GRASP_FORCE_LIMIT_N",
     "CONDITIONS",
+    "MAX_GRASP_TILT_DEG",
     "METHODS",
     "Method",
+    "PAPER_CONDITIONS",
     "PAPER_TABLE2",
     "Table2FileError",
     "Table2Record",
     "demonstration_seeds",
+    "draw_grasp_tilt_deg",
     "draw_targets",
     "execute_with_search",
     "execute_with_guarded_search",

@@ -6,7 +6,7 @@ stream per task name, so adding a task does not change another's demonstrators; 
 drawn from the seed as :func:`segdmp.sim.teach` does). Each demonstration is learned by every
 method (:data:`METHODS`: the regular and the segmented DMP; the segmented DMP with its approach
 point 50 mm above the insertion end, the paper's alternative rule; each segmented one also with
-a search) and executed under three conditions:
+a search) and executed under the paper's three conditions and two more:
 
 - ``original`` (I): at the demonstrated goal;
 - ``position`` (II): the socket moved in the table plane by a random offset of up to
@@ -14,7 +14,16 @@ a search) and executed under three conditions:
 - ``position+rotation`` (III): the socket moved by another such offset *and* turned about its
   hole axis (the vertical) by a random yaw of up to :data:`MAX_YAW_DEG` either way. The cell
   turns the fixture itself (``goal_yaw_rad``); the segmented primitive turns its insertion
-  segment rigidly about the moved hole axis, the regular one turns its goal orientation.
+  segment rigidly about the moved hole axis, the regular one turns its goal orientation;
+- ``compliant-grasp``: the (III) target, the part held by a compliant grasp
+  (:data:`COMPLIANT_GRASP_FORCE_LIMIT_N`: pads that give way above 20 N, so the part shifts
+  and tilts in them under contact) instead of the cell's stiff one. The paper traces its
+  (III) failures to the compliance of its grasp; the kit's grasp is stiff unless told
+  otherwise, and this column measures what compliance changes on the same targets;
+- ``tilted-grasp``: the same target and compliant grasp, the part turned in the pads about the
+  axis between them by a random tilt of up to :data:`MAX_GRASP_TILT_DEG` either way, as a
+  compliant grasp leaves it after pickup: the paper's mechanism, an orientation error the part
+  brings to the hole.
 
 Both targets are drawn from the demonstrator's seed, so every method meets the same targets.
 The paper re-taught each new goal (Fig. 6 D), here the new goal is given to the primitive
@@ -50,17 +59,21 @@ from segdmp.experiments._task_primitive import (
 )
 
 __all__ = [
+    "COMPLIANT_GRASP_FORCE_LIMIT_N",
+    "MAX_GRASP_TILT_DEG",
     "CONDITIONS",
     "DEMONSTRATION_FORMAT",
     "MAX_OFFSET_MM",
     "MAX_YAW_DEG",
     "METHODS",
     "Method",
+    "PAPER_CONDITIONS",
     "PAPER_TABLE2",
     "TABLE2_FORMAT",
     "Table2FileError",
     "Table2Record",
     "demonstration_seeds",
+    "draw_grasp_tilt_deg",
     "draw_targets",
     "execute_with_search",
     "format_table2",
@@ -71,8 +84,19 @@ __all__ = [
     "wilson_interval",
 ]
 
-CONDITIONS = ("original", "position", "position+rotation")
-"""The paper's three columns: (I) original goal, (II) new position, (III) position and yaw."""
+CONDITIONS = ("original", "position", "position+rotation", "compliant-grasp", "tilted-grasp")
+"""The paper's three columns, (I) original goal, (II) new position, (III) position and yaw, and
+(III) again with a compliant grasp, and with the part tilted in it."""
+PAPER_CONDITIONS = CONDITIONS[:3]
+"""The conditions of the paper's Table II; a demonstration file without ``conditions`` holds
+these."""
+COMPLIANT_GRASP_FORCE_LIMIT_N = 20.0
+"""The grasp constraint's force cap of the ``compliant-grasp`` condition, N: the softer of the
+two caps ``bench/grasp_compliance.py`` compares with the stiff grasp (a push of tens of newtons,
+which a jam or a rim contact gives, turns and shifts the part in the pads)."""
+MAX_GRASP_TILT_DEG = 3.0
+"""Largest tilt of the part in the pads of the ``tilted-grasp`` condition, either way."""
+_GRASP_CONDITIONS = ("compliant-grasp", "tilted-grasp")
 MAX_OFFSET_MM = 15.0
 """Largest distance of a new goal from the demonstrated one, in the table plane."""
 MAX_YAW_DEG = 15.0
@@ -112,25 +136,46 @@ class Method:
     """How one method turns a demonstration into executions.
 
     ``learn(demo, segmentation, n_kernels)`` returns a :class:`TaskPrimitive`;
-    ``execute(primitive, task, offset_m, yaw_rad, force_control=..., seed=...)`` returns what
-    :func:`segdmp.experiments.execute_primitive` does (its first item, the outcome, is used).
-    Both must be module-level functions: they travel to the workers by name.
+    ``execute(primitive, task, offset_m, yaw_rad, force_control=..., seed=..., grasp=...)``
+    returns what :func:`segdmp.experiments.execute_primitive` does (its first item, the outcome,
+    is used; ``grasp`` is a :class:`segdmp.sim.GraspModel` or None for the stiff one). Both must
+    be module-level functions: they travel to the workers by name.
     """
 
     name: str
     learn: Callable
     execute: Callable | None = None
 
-    def run(self, primitive, task, offset_m, yaw_rad, force_control, seed):
+    def run(self, primitive, task, offset_m, yaw_rad, force_control, seed, grasp=None):
         from segdmp.experiments._generalization import execute_primitive
 
         execute = self.execute or execute_primitive
-        return execute(primitive, task, offset_m, yaw_rad, force_control=force_control, seed=seed)[
-            0
-        ]
+        return execute(
+            primitive,
+            task,
+            offset_m,
+            yaw_rad,
+            force_control=force_control,
+            seed=seed,
+            grasp=grasp,
+        )[0]
 
 
-def execute_with_search(primitive, task, offset_m, yaw_rad=0.0, force_control=True, seed=0):
+def _grasp_of(condition: str, demo_seed: int):
+    """The grasp a condition's executions hold the part with (None: the cell's stiff one)."""
+    from segdmp.sim import GraspModel
+
+    if condition == "compliant-grasp":
+        return GraspModel(COMPLIANT_GRASP_FORCE_LIMIT_N)
+    if condition == "tilted-grasp":
+        tilt_rad = math.radians(draw_grasp_tilt_deg(demo_seed))
+        return GraspModel(COMPLIANT_GRASP_FORCE_LIMIT_N, tilt_rad=tilt_rad)
+    return None
+
+
+def execute_with_search(
+    primitive, task, offset_m, yaw_rad=0.0, force_control=True, seed=0, grasp=None
+):
     """Execute ``primitive`` with force control and a spiral search from the insertion approach on.
 
     The segmented primitive's moved insertion approach can meet the fixture before its insertion
@@ -142,21 +187,23 @@ def execute_with_search(primitive, task, offset_m, yaw_rad=0.0, force_control=Tr
     :func:`segdmp.experiments.execute_primitive`; ``force_control=False`` runs the stiff replay.
     """
     return _execute_searching(
-        "spiral-search", primitive, task, offset_m, yaw_rad, force_control, seed
+        "spiral-search", primitive, task, offset_m, yaw_rad, force_control, seed, grasp
     )
 
 
-def execute_with_guarded_search(primitive, task, offset_m, yaw_rad=0.0, force_control=True, seed=0):
+def execute_with_guarded_search(
+    primitive, task, offset_m, yaw_rad=0.0, force_control=True, seed=0, grasp=None
+):
     """As :func:`execute_with_search`, with an :class:`~segdmp.sim.InsertionGuard`: the
     primitive's clock slows while the part pushes back (and its speed is capped at 20 mm/s
     from the insertion approach on), and the spiral starts when the guarded path waits
     without progress (``controller="guarded-spiral-search"``)."""
     return _execute_searching(
-        "guarded-spiral-search", primitive, task, offset_m, yaw_rad, force_control, seed
+        "guarded-spiral-search", primitive, task, offset_m, yaw_rad, force_control, seed, grasp
     )
 
 
-def _execute_searching(controller, primitive, task, offset_m, yaw_rad, force_control, seed):
+def _execute_searching(controller, primitive, task, offset_m, yaw_rad, force_control, seed, grasp):
     """``primitive`` under force control from the insertion approach on, with the registered
     search ``controller`` (stiff, ``"track"``, when ``force_control`` is False)."""
     from segdmp.experiments._generalization import execute_primitive
@@ -170,6 +217,7 @@ def _execute_searching(controller, primitive, task, offset_m, yaw_rad, force_con
         seed=seed,
         controller=controller if force_control else "track",
         force_control_from="insertion_approach",
+        grasp=grasp,
     )
 
 
@@ -195,7 +243,8 @@ class Table2Record:
     ``time_to_insert_s`` is the time from the part's arrival at the entrance (its first
     contact with the fixture, or the part within 10 mm of the axis and 5 mm above the
     entrance, whichever comes first) until it first reaches its seat depth, for a successful
-    execution; None otherwise.
+    execution; None otherwise. ``grasp_tilt_deg``: the part's tilt in the pads (the
+    ``tilted-grasp`` condition only, else None and not written).
     """
 
     task: str
@@ -208,9 +257,10 @@ class Table2Record:
     failure: str | None
     peak_force_N: float
     time_to_insert_s: float | None
+    grasp_tilt_deg: float | None = None
 
     def to_dict(self) -> dict:
-        return {
+        out = {
             "task": self.task,
             "demo_seed": int(self.demo_seed),
             "condition": self.condition,
@@ -224,6 +274,9 @@ class Table2Record:
             if self.time_to_insert_s is None
             else round(float(self.time_to_insert_s), 3),
         }
+        if self.grasp_tilt_deg is not None:
+            out["grasp_tilt_deg"] = round(float(self.grasp_tilt_deg), 3)
+        return out
 
 
 def demonstration_seeds(seed: int, task: str, n: int) -> list[int]:
@@ -243,8 +296,20 @@ def draw_targets(demo_seed: int) -> dict[str, tuple[tuple[float, float], float]]
     """The goal of each condition for the demonstrator ``demo_seed``: ``(offset_mm, yaw_deg)``.
 
     The offsets are uniform over the disc of radius :data:`MAX_OFFSET_MM`, the yaw uniform in
-    ``[-MAX_YAW_DEG, MAX_YAW_DEG]``; condition (III) draws its own offset.
+    ``[-MAX_YAW_DEG, MAX_YAW_DEG]``; condition (III) draws its own offset, and
+    ``compliant-grasp`` and ``tilted-grasp`` have (III)'s target.
     """
+    return _draws(demo_seed)[0]
+
+
+def draw_grasp_tilt_deg(demo_seed: int) -> float:
+    """The part's tilt in the pads of the ``tilted-grasp`` condition for the demonstrator
+    ``demo_seed``, uniform in ``[-MAX_GRASP_TILT_DEG, MAX_GRASP_TILT_DEG]``, degrees (drawn
+    after the targets, which it leaves as they were)."""
+    return _draws(demo_seed)[1]
+
+
+def _draws(demo_seed: int) -> tuple[dict[str, tuple[tuple[float, float], float]], float]:
     rng = np.random.default_rng(np.random.SeedSequence(int(demo_seed), spawn_key=(_TARGET_STREAM,)))
 
     def offset() -> tuple[float, float]:
@@ -255,11 +320,15 @@ def draw_targets(demo_seed: int) -> dict[str, tuple[tuple[float, float], float]]
     position = offset()
     turned = offset()
     yaw = float(rng.uniform(-MAX_YAW_DEG, MAX_YAW_DEG))
-    return {
+    tilt = float(rng.uniform(-MAX_GRASP_TILT_DEG, MAX_GRASP_TILT_DEG))
+    targets = {
         "original": ((0.0, 0.0), 0.0),
         "position": (position, 0.0),
         "position+rotation": (turned, yaw),
+        "compliant-grasp": (turned, yaw),
+        "tilted-grasp": (turned, yaw),
     }
+    return targets, tilt
 
 
 def _time_to_insert_s(outcome, task: str) -> float | None:
@@ -286,7 +355,8 @@ def run_demonstration(
     """Teach ``task`` with demonstrator ``demo_seed``, then execute every method and condition.
 
     A pure task for :class:`segdmp._parallel.WorkPool`. ``conditions`` selects some of
-    :data:`CONDITIONS` (their targets are the same whichever are run).
+    :data:`CONDITIONS` (their targets are the same whichever are run); the records come in
+    method, then condition order.
 
     Returns
     -------
@@ -324,6 +394,7 @@ def run_demonstration(
                 math.radians(yaw_deg),
                 force_control,
                 demo_seed,
+                grasp=_grasp_of(condition, demo_seed),
             )
             records.append(
                 Table2Record(
@@ -337,6 +408,9 @@ def run_demonstration(
                     failure=outcome.failure,
                     peak_force_N=float(outcome.peak_force_N),
                     time_to_insert_s=_time_to_insert_s(outcome, task),
+                    grasp_tilt_deg=draw_grasp_tilt_deg(demo_seed)
+                    if condition == "tilted-grasp"
+                    else None,
                 ).to_dict()
             )
     return {"teaching": {"success": True, "failure": None}, "records": records}
@@ -352,31 +426,51 @@ def _settings(task, index, demo_seed, seed, methods, n_kernels, force_control) -
         "demo_seed": int(demo_seed),
         "seed": int(seed),
         "methods": [m.name for m in methods],
+        "conditions": list(CONDITIONS),
         "n_kernels": int(n_kernels),
         "force_control": bool(force_control),
         "contact_breaking_threshold_m": CONTACT_BREAKING_THRESHOLD_M,
+        "compliant_grasp_force_limit_N": COMPLIANT_GRASP_FORCE_LIMIT_N,
+        "max_grasp_tilt_deg": MAX_GRASP_TILT_DEG,
     }
 
 
 def _stored_setting(stored: dict, key: str):
-    """A demonstration file's setting (:func:`segdmp.sim.recorded_contact_threshold_m` for
-    the contact breaking threshold, which files made before the key lack)."""
+    """A demonstration file's setting, with what files made before a key existed mean by its
+    absence: Bullet's contact breaking threshold
+    (:func:`segdmp.sim.recorded_contact_threshold_m`), the paper's three conditions, and this
+    run's value of a grasp setting for a file that holds no condition using it."""
     from segdmp.sim import recorded_contact_threshold_m
 
     if key == "contact_breaking_threshold_m":
         return recorded_contact_threshold_m(stored)
+    if key == "conditions":
+        return stored.get(key, list(PAPER_CONDITIONS))
+    if key in _LATER_SETTINGS and key not in stored:
+        value, conditions = _LATER_SETTINGS[key]
+        held = _stored_setting(stored, "conditions")
+        return value if not set(conditions) & set(held) else None
     return stored.get(key)
+
+
+_LATER_SETTINGS = {
+    "compliant_grasp_force_limit_N": (COMPLIANT_GRASP_FORCE_LIMIT_N, _GRASP_CONDITIONS),
+    "max_grasp_tilt_deg": (MAX_GRASP_TILT_DEG, ("tilted-grasp",)),
+}
+"""Settings a file made before them lacks: what their absence means while the file holds none
+of the conditions that depend on them."""
 
 
 def _demonstration_path(out_dir: Path, task: str, index: int) -> Path:
     return out_dir / "demonstrations" / f"{task}-{index:03d}.json"
 
 
-def _read_existing(path: Path, expected: dict) -> tuple[dict, list[str]]:
-    """A demonstration file written for these settings, and the methods it still lacks.
+def _read_existing(path: Path, expected: dict) -> tuple[dict, list[str], list[str]]:
+    """A demonstration file written for these settings, and the methods and conditions it
+    still lacks.
 
-    Every setting must be the same except ``methods``: a file may hold fewer methods than this
-    run asks for (a method added later; only those are computed), never others.
+    Every setting must be the same except ``methods`` and ``conditions``: a file may hold fewer
+    of either than this run asks for (added later; only those are computed), never others.
     """
     try:
         stored = json.loads(path.read_text(encoding="utf-8"))
@@ -385,7 +479,7 @@ def _read_existing(path: Path, expected: dict) -> tuple[dict, list[str]]:
     if not isinstance(stored, dict):
         raise Table2FileError(f"{path}: not a demonstration file")
     for key, value in expected.items():
-        if key != "methods" and _stored_setting(stored, key) != value:
+        if key not in ("methods", "conditions") and _stored_setting(stored, key) != value:
             raise Table2FileError(
                 f"{path}: {key} is {_stored_setting(stored, key)!r}, this run needs {value!r}; "
                 "use another output folder (or --force to recompute)"
@@ -397,18 +491,25 @@ def _read_existing(path: Path, expected: dict) -> tuple[dict, list[str]]:
             "may lack methods this run adds, not hold others); use another output folder "
             "(or --force to recompute)"
         )
+    conditions = _stored_setting(stored, "conditions")
+    if not isinstance(conditions, list) or not set(conditions) <= set(expected["conditions"]):
+        raise Table2FileError(
+            f"{path}: conditions is {conditions!r}, this run needs {expected['conditions']!r}; "
+            "use another output folder (or --force to recompute)"
+        )
     teaching = stored.get("teaching")
     records = stored.get("records")
     if not isinstance(teaching, dict) or not isinstance(records, list):
         raise Table2FileError(f"{path}: no 'teaching' or 'records'")
-    wanted = {(m, c) for m in methods for c in CONDITIONS} if teaching.get("success") else set()
+    wanted = {(m, c) for m in methods for c in conditions} if teaching.get("success") else set()
     found = {(r.get("method"), r.get("condition")) for r in records if isinstance(r, dict)}
     if found != wanted or len(records) != len(wanted):
         raise Table2FileError(f"{path}: records do not cover every method and condition once")
     missing = [m for m in expected["methods"] if m not in methods]
+    lacking = [c for c in expected["conditions"] if c not in conditions]
     if not teaching.get("success"):
-        missing = []  # nothing to execute: the teaching is the same whichever methods
-    return stored, missing
+        missing, lacking = [], []  # nothing to execute: the teaching is the same whichever
+    return stored, missing, lacking
 
 
 def _merged(settings: dict, stored: dict | None, result: dict, path: Path | None) -> dict:
@@ -424,7 +525,9 @@ def _merged(settings: dict, stored: dict | None, result: dict, path: Path | None
         )
     order = {
         (m, c): k
-        for k, (m, c) in enumerate((m, c) for m in settings["methods"] for c in CONDITIONS)
+        for k, (m, c) in enumerate(
+            (m, c) for m in settings["methods"] for c in settings["conditions"]
+        )
     }
     records = sorted(
         [*stored["records"], *result["records"]], key=lambda r: order[r["method"], r["condition"]]
@@ -464,7 +567,9 @@ def run_table2(
         recomputed (:class:`Table2FileError` when one was made with other settings). A file
         that lacks some of ``methods`` gets only those run and added (its demonstration is
         taught again for them), so a method can join a finished table without rerunning the
-        others. An interruption leaves only complete files.
+        others; one that lacks some of :data:`CONDITIONS` gets its methods run under those
+        only. A file that lacks both is recomputed whole. An interruption leaves only
+        complete files.
     jobs, scheduler
         Where the demonstrations run (:class:`segdmp._parallel.WorkPool`).
     progress : bool
@@ -473,8 +578,8 @@ def run_table2(
         Reuse the files in ``out_dir`` (True) or recompute every demonstration and replace
         its file (False).
     executor : callable
-        ``executor(task, demo_seed, methods, n_kernels, force_control)`` returning the dict of
-        :func:`run_demonstration` (which it is by default).
+        ``executor(task, demo_seed, methods, n_kernels, force_control, conditions)`` returning
+        the dict of :func:`run_demonstration` (which it is by default).
 
     Returns
     -------
@@ -509,33 +614,40 @@ def run_table2(
 
     by_name = {m.name: m for m in resolved}
     results: dict[tuple[str, int], dict] = {}
-    pending = []  # (settings, path, the file's entry or None, the methods to run)
+    pending = []  # (settings, path, the file's entry or None, the methods and conditions to run)
     for task in tasks:
         for index, demo_seed in enumerate(demonstration_seeds(seed, task, n_demonstrations)):
             settings = _settings(task, index, demo_seed, seed, resolved, n_kernels, force_control)
             path = None if out is None else _demonstration_path(out, task, index)
             if resume and path is not None and path.exists():
-                stored, missing = _read_existing(path, settings)
-                if not missing:
+                stored, missing, lacking = _read_existing(path, settings)
+                if not missing and not lacking:
                     nothing_run = {"teaching": stored["teaching"], "records": []}
                     entry = _merged(settings, stored, nothing_run, path)
                     if entry != stored:  # a failed teaching's file, now for more methods
                         atomic_write_text(path, json.dumps(entry, indent=2) + "\n")
                     results[task, index] = entry
                     continue
-                pending.append((settings, path, stored, [by_name[m] for m in missing]))
+                if missing and lacking:
+                    pending.append((settings, path, None, resolved, CONDITIONS))
+                elif missing:
+                    to_run = [by_name[m] for m in missing]
+                    pending.append((settings, path, stored, to_run, CONDITIONS))
+                else:
+                    held = [by_name[m] for m in stored["methods"]]
+                    pending.append((settings, path, stored, held, tuple(lacking)))
             else:
-                pending.append((settings, path, None, resolved))
+                pending.append((settings, path, None, resolved, CONDITIONS))
     if pending:
         arguments = [
-            (s["task"], s["demo_seed"], to_run, int(n_kernels), bool(force_control))
-            for s, _, _, to_run in pending
+            (s["task"], s["demo_seed"], to_run, int(n_kernels), bool(force_control), conditions)
+            for s, _, _, to_run, conditions in pending
         ]
         with WorkPool(jobs=jobs, scheduler=scheduler) as pool:
             for position, result in pool.map_unordered(
                 executor, arguments, progress=progress, desc="demonstrations", unit="demo"
             ):
-                settings, path, stored, _ = pending[position]
+                settings, path, stored, _, _ = pending[position]
                 entry = _merged(settings, stored, result, path)
                 if path is not None:
                     atomic_write_text(path, json.dumps(entry, indent=2) + "\n")
@@ -651,15 +763,19 @@ def table2_report(
     methods: Sequence[str],
     force_control: bool = True,
     n_kernels: int = 50,
+    command: str | None = None,
 ) -> dict:
     """The JSON-ready report: settings, :func:`~segdmp._environment.provenance`, the summary,
     the paper's Table II, and every demonstration's teaching and records (the settings include
-    the cell's ``contact_breaking_threshold_m``; a report without it ran with Bullet's own)."""
+    the cell's ``contact_breaking_threshold_m``; a report without it ran with Bullet's own).
+    ``command``: the command line that makes this report (``segdmp experiment table2`` passes
+    its own, without the options that do not change the results), or None."""
     from segdmp._environment import provenance
     from segdmp.sim import CONTACT_BREAKING_THRESHOLD_M
 
     return {
         "format": TABLE2_FORMAT,
+        "command": command,
         "tasks": list(tasks),
         "n_demonstrations": int(n_demonstrations),
         "seed": int(seed),
@@ -668,6 +784,9 @@ def table2_report(
         "n_kernels": int(n_kernels),
         "max_offset_mm": MAX_OFFSET_MM,
         "max_yaw_deg": MAX_YAW_DEG,
+        "conditions": list(CONDITIONS),
+        "compliant_grasp_force_limit_N": COMPLIANT_GRASP_FORCE_LIMIT_N,
+        "max_grasp_tilt_deg": MAX_GRASP_TILT_DEG,
         "contact_breaking_threshold_m": CONTACT_BREAKING_THRESHOLD_M,
         "provenance": provenance(),
         "summary": summarize_table2(demonstrations),

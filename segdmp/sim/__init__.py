@@ -99,6 +99,7 @@ from segdmp.sim._controllers import (
 )
 from segdmp.sim._episode import Command, Controller, Monitor, Observation, run_episode
 from segdmp.sim._execute import (
+    REPLAY_CONTROLLER,
     compliance_centre_in_tool,
     execute,
     gripper_events_of,
@@ -185,6 +186,7 @@ __all__ = [
     "Detent",
     "Workpiece",
     "WORKPIECES",
+    "REPLAY_CONTROLLER",
     "execute",
     "gripper_events_of",
     "insertion_window_of",

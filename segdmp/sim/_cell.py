@@ -99,6 +99,7 @@ class Cell:
         self._kp = np.asarray(config.gains.kp_Nm_per_rad)
         self._kd = np.asarray(config.gains.kd_Nms_per_rad)
         self._sensor = WristSensor(config.sensor, config.seed)
+        self._sensor_saw_grasp = False
         offset = np.asarray(config.goal_offset_m, dtype=np.float64)
 
         with quiet_c_output():
@@ -416,15 +417,24 @@ class Cell:
         ``rotation_tool`` is the tool's orientation (for the weight's direction in the tool
         frame); returns ``[Fx, Fy, Fz, Tx, Ty, Tz]`` (N, N m), tool frame.
         """
-        wrench = self._sensor.sample(self.raw_wrench())
+        holding = self._gripper.holding
+        if holding and not self._sensor_saw_grasp:
+            self._sensor.grasped(self.time_s)
+        self._sensor_saw_grasp = holding
+        wrench = self._sensor.sample(self.raw_wrench(), self.time_s, rotation_tool)
         if compensate:
             wrench -= gravity_wrench(
                 _robot.TOOL_MASS_KG, _robot.TOOL_COM_IN_SENSOR_M, rotation_tool
             )
             payload = self._gripper.payload_in_sensor_m
             if payload is not None:
-                wrench -= gravity_wrench(self._piece.part_mass_kg, payload, rotation_tool)
+                mass_kg, com_m = self._sensor.assumed_payload(self._piece.part_mass_kg, payload)
+                wrench -= gravity_wrench(mass_kg, com_m, rotation_tool)
         return wrench
+
+    def sensor_draws(self) -> dict | None:
+        """What the sensor's disturbances drew so far (:meth:`WristSensor.draws`), or None."""
+        return self._sensor.draws()
 
     # -- stepping -------------------------------------------------------------------------------
     def step(

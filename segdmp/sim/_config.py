@@ -260,8 +260,8 @@ class CellConfig:
             "goal_offset_m": list(self.goal_offset_m),
             "goal_yaw_rad": self.goal_yaw_rad,
             "physics_hz": self.physics_hz,
-            "sensor": dataclasses.asdict(self.sensor),
-            "grasp": dataclasses.asdict(self.grasp),
+            "sensor": self.sensor.to_dict(),
+            "grasp": self.grasp.to_dict(),
             "gains": {
                 "kp_Nm_per_rad": list(self.gains.kp_Nm_per_rad),
                 "kd_Nms_per_rad": list(self.gains.kd_Nms_per_rad),

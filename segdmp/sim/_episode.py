@@ -271,6 +271,9 @@ def run_episode(
             bar.close()
     meta = dict(metadata or {})
     meta["cell"] = cell.config.to_dict()
+    draws = cell.sensor_draws()
+    if draws is not None:
+        meta["sensor_draws"] = draws
     # a controller may say what it did (a search: whether it found the hole or gave up)
     notes = getattr(controller, "episode_notes", None)
     notes = notes() if callable(notes) else None

@@ -3,7 +3,9 @@ and the paper's force P-controller (eqs. 13-14) in the insertion; replaying a de
 
 Execution is the paper's: the insertion is run under force control, every other phase by
 position (``force_control=True``, the default of :func:`execute`, :func:`replay`, the pipeline
-and the experiments); ``force_control=False`` gives the stiff replay to compare with.
+and the experiments); ``force_control=False`` gives the stiff replay to compare with. A replay
+follows a recorded path with that controller, an insertion guard and a spiral search
+(:data:`REPLAY_CONTROLLER`), because a recorded path carries the demonstrator's own plunges.
 """
 
 from __future__ import annotations
@@ -32,16 +34,33 @@ from segdmp.sim._episode import run_episode
 from segdmp.sim._grasp import GraspModel
 from segdmp.sim._monitors import OutcomeMonitor
 from segdmp.sim._outcome import ExecutionOutcome
+from segdmp.sim._search import _InsertionSearch
 from segdmp.sim._sensor import SensorModel
 from segdmp.sim._workpieces import workpiece
 
 __all__ = [
+    "REPLAY_CONTROLLER",
     "execute",
     "replay",
     "gripper_events_of",
     "insertion_window_of",
     "compliance_centre_in_tool",
 ]
+
+REPLAY_CONTROLLER = "guarded-spiral-search"
+"""The controller :func:`replay` and ``segdmp replay`` follow a recorded path with under force
+control: eqs. 13-14 in the insertion, an :class:`~segdmp.sim.InsertionGuard` that stops the
+path's clock while the part pushes back, and a spiral search when that wait makes no progress
+(:func:`~segdmp.sim.guarded_spiral_search`).
+
+Why not eqs. 13-14 alone (``controller="force-control"``): a demonstrator whose part stuck on the
+rim pushed it in hard and then followed it down when it gave way, and the recording keeps that
+plunge; a replay whose part has not given way yet follows it into the rim. Over the 100
+demonstrations of ``bench/replay_success.py`` (seeds 0-19 of each insertion task, the kit's
+cell) eqs. 13-14 alone seat 93 (the largest peak 124 N, every failure a force-limit stop of a
+USB teaching pressed to 117 N), with the guard 98 (largest peak 29 N) and with the guard and
+the spiral 100 (largest peak 28 N, median 9.5 N). The experiments run the paper's controller
+and name the guarded ones as methods of their own."""
 
 _EXTRA_TIME_S = 60.0
 """A controller may take this much longer than its reference trajectory before it is stopped."""
@@ -147,6 +166,11 @@ def execute(
             made = guarded_force_control(reference, centre_in_tool_m=centre)
         else:
             made = factory(reference)
+            if not force_control and _is_force_controlled(made):
+                raise ValueError(
+                    f"the {name!r} controller is force control in the insertion; it cannot "
+                    "run with force_control=False (use controller='track')"
+                )
     else:
         raise TypeError(
             f"force_control must be True, False or a ForceCoupling, got {force_control!r}"
@@ -159,7 +183,7 @@ def execute(
         "goal_yaw_rad": config.goal_yaw_rad,
         "controller": name,
         "force_control": None if coupling is None else dataclasses.asdict(coupling),
-        "grasp": dataclasses.asdict(config.grasp),
+        "grasp": config.grasp.to_dict(),
     }
     if isinstance(made, ForceControlled) and made.guard is not None:
         metadata["guard"] = dataclasses.asdict(made.guard)
@@ -175,6 +199,10 @@ def execute(
         )
     finally:
         cell.close()
+
+
+def _is_force_controlled(controller) -> bool:
+    return isinstance(controller, (ForceControlled, _InsertionSearch))
 
 
 def compliance_centre_in_tool(task: str) -> np.ndarray:
@@ -224,7 +252,7 @@ def replay(
     seed: int = 0,
     settle_s: float = SETTLE_S,
     config: CellConfig | None = None,
-    controller: str | ControllerFactory = "track",
+    controller: str | ControllerFactory | None = None,
 ) -> ExecutionOutcome:
     """Replay a demonstration's recorded TCP path and gripper events (built on :func:`execute`).
 
@@ -234,11 +262,17 @@ def replay(
     (``goal_offset_m`` e.g. the recorded offset plus 1 mm sideways). ``config`` replaces the
     whole cell.
 
-    ``force_control=True`` (default) runs the force P-controller during the demonstration's
-    labelled insertion (:func:`insertion_window_of`) and position control elsewhere; a
-    demonstration without an insertion label is replayed by position. False gives the stiff
-    replay; a :class:`~segdmp.dmp.ForceCoupling` is used as given (see :func:`execute`).
+    ``force_control=True`` (default) runs force control during the demonstration's labelled
+    insertion (:func:`insertion_window_of`) and position control elsewhere; a demonstration
+    without an insertion label is replayed by position. The controller is
+    :data:`REPLAY_CONTROLLER` (eqs. 13-14 with the insertion guard and a spiral search) unless
+    ``controller`` names another (``"force-control"``: eqs. 13-14 alone, the paper's). False
+    gives the stiff replay (``controller`` then defaults to ``"track"``); a
+    :class:`~segdmp.dmp.ForceCoupling` is used as given with the tracker (see :func:`execute`).
     """
+    if controller is None:
+        plain = force_control is None or isinstance(force_control, (bool, np.bool_))
+        controller = REPLAY_CONTROLLER if plain and force_control else "track"
     if config is None:
         try:
             config = CellConfig.from_metadata(demo.metadata)

@@ -5,7 +5,9 @@ closing pads reach the part, with the part centred and squeezed flush between th
 solver holds it stiffly, not rigidly: pressing the part at tens of newtons tilts and shifts it a
 little in the pads, and a stiff replay of a tight fit can then jam. With
 :attr:`GraspModel.force_limit_N` the constraint's force is capped: a compliant grasp that gives
-under load, the paper's cause of orientation failures.
+under load. With :attr:`GraspModel.tilt_rad` the part sits turned in the pads about the axis
+between them, the one way two flat pads let a part pivot: the tilt a compliant grasp leaves
+after pickup, which the paper names as the cause of its orientation failures.
 
 The pads move at the 2F-85's speed (150 mm/s closing, 75 mm/s each): the servo target is
 rate-limited per control tick (a ``maxJointVelocity`` would limit the whole multibody in
@@ -33,6 +35,7 @@ GRIPPER_SPEED_MPS = 0.075
 """Speed of each pad (150 mm/s closing, the 2F-85's maximum)."""
 GRIPPER_FORCE_N = 100.0
 MAX_GRASP_FORCE_LIMIT_N = 1e5
+MAX_GRASP_TILT_RAD = math.radians(10.0)
 _UNLIMITED_N = 1e6  # what "no limit" means to the constraint solver
 _TOOL_DOWN = np.diag([1.0, -1.0, -1.0])  # the part stands up while the tool points down
 
@@ -47,11 +50,34 @@ class GraspModel:
         None: a stiff grasp (a fixed constraint of unlimited force). A number in (0, 1e5] N:
         the constraint gives way above this force, so the part shifts and tilts in the fingers
         under contact.
+    tilt_rad : float
+        The part's turn in the pads about the axis between them (the tool's x axis, through
+        the pads' centre), rad, at most 10 degrees either way; 0 (default): upright.
     """
 
     force_limit_N: float | None = None
+    tilt_rad: float = 0.0
+
+    def to_dict(self) -> dict:
+        """JSON-ready; ``tilt_rad`` only when set (a recording without a tilt stores what it
+        stored before the field existed)."""
+        out = {"force_limit_N": self.force_limit_N}
+        if self.tilt_rad != 0.0:
+            out["tilt_rad"] = self.tilt_rad
+        return out
 
     def __post_init__(self) -> None:
+        tilt = self.tilt_rad
+        if (
+            isinstance(tilt, bool)
+            or not isinstance(tilt, (int, float, np.floating, np.integer))
+            or not math.isfinite(tilt)
+            or abs(tilt) > MAX_GRASP_TILT_RAD
+        ):
+            raise ValueError(
+                f"GraspModel.tilt_rad = {tilt!r}: must be a number of at most "
+                f"{MAX_GRASP_TILT_RAD:.4f} rad (10 degrees) either way"
+            )
         value = self.force_limit_N
         if value is None:
             return
@@ -232,4 +258,9 @@ class Gripper:
         yaw = round(yaw / period) * period
         seated = _TOOL_DOWN @ _robot.rot_z(yaw)
         centred = np.array([0.0, rel_pos[1], rel_pos[2]])
+        tilt = self.model.tilt_rad
+        if tilt != 0.0:
+            # a turn about the axis between the pads (the tool's x) through their centre
+            turn = quaternion.to_matrix(quaternion.exp([tilt, 0.0, 0.0]))
+            centred, seated = turn @ centred, turn @ seated
         return centred.tolist(), _xyzw_of_wxyz(quaternion.from_matrix(seated))

@@ -60,6 +60,10 @@ class DemonstratorStyle:
         How hard the human presses during the insertion.
     hesitation : float
         Probability of a pause before each move.
+    hold_in_hole_s : float
+        How long the human keeps the seated part pressed in the hole before letting go, s
+        (0 to 10; default 0, and :meth:`random` never draws it): the insertion's end is then
+        not the release (see :class:`segdmp.sim.GroundTruthLabels`, ``insertion_end``).
     """
 
     speed: float = 1.0
@@ -67,6 +71,7 @@ class DemonstratorStyle:
     accuracy_m: float = 0.0001
     push_force_N: float = 8.0
     hesitation: float = 0.2
+    hold_in_hole_s: float = 0.0
 
     def __post_init__(self) -> None:
         checks = {
@@ -75,12 +80,21 @@ class DemonstratorStyle:
             "accuracy_m": 0.0 <= self.accuracy_m <= 0.003,
             "push_force_N": 1.0 <= self.push_force_N <= 40.0,
             "hesitation": 0.0 <= self.hesitation <= 1.0,
+            "hold_in_hole_s": 0.0 <= self.hold_in_hole_s <= 10.0,
         }
         for name, ok in checks.items():
             if not ok:
                 raise ValueError(
                     f"DemonstratorStyle.{name} = {getattr(self, name)} is out of range"
                 )
+
+    def to_dict(self) -> dict[str, float]:
+        """JSON-ready; ``hold_in_hole_s`` only when set (a recording without it stores what it
+        stored before the field existed)."""
+        out = dataclasses.asdict(self)
+        if self.hold_in_hole_s == 0.0:
+            del out["hold_in_hole_s"]
+        return out
 
     @classmethod
     def random(cls, rng: np.random.Generator) -> DemonstratorStyle:
@@ -192,6 +206,9 @@ class SimulatedHuman:
         yield from self._move(lift, self.target_yaw, 0.08)
         if piece.insertion:
             yield from self._insert()
+            if self.style.hold_in_hole_s > 0.0:
+                # keeps pressing the seated part (the hand stays at its push depth)
+                yield from self._hold(self.style.hold_in_hole_s)
         else:
             yield from self._place()
         # retraction: let go of the push, open, lift away

@@ -4,7 +4,8 @@
 between part and fixture, the part's path in the fixture frame from the entrance on, whether the
 robot itself touched the fixture or bench (a collision), and, when asked, the cell's protective
 stop. :class:`GroundTruthLabels` labels every sample with its task phase and finds the
-insertion: from the first part-fixture contact in the insertion approach to the release.
+insertion: from the first part-fixture contact in the insertion approach to the release, or to
+the moment the part came to rest on its seat.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import numpy as np
 from segdmp.data import Phase
 from segdmp.sim._cell import Cell
 from segdmp.sim._episode import Command, Observation
-from segdmp.sim._outcome import PART_FORCE_LIMIT_N, ROBOT_CONTACT_LIMIT_N
+from segdmp.sim._outcome import PART_FORCE_LIMIT_N, ROBOT_CONTACT_LIMIT_N, SEAT_TOLERANCE_M
 
 __all__ = ["OutcomeMonitor", "GroundTruthLabels"]
 
@@ -83,21 +84,43 @@ class OutcomeMonitor:
         return self._stop
 
 
+INSERTION_ENDS = ("release", "seated")
+"""Where :class:`GroundTruthLabels` ends an insertion."""
+
+
 class GroundTruthLabels:
     """The task phase of every sample and the insertion interval.
 
     The phase is the one the controller reports (:attr:`Command.phase`), except from the first
-    contact between part and fixture while the controller is in the insertion approach up to the
-    release of the gripper: that is the insertion, ``[start, end)`` in sample indices.
+    contact between part and fixture while the controller is in the insertion approach up to
+    the insertion's end: that is the insertion, ``[start, end)`` in sample indices.
+
+    Parameters
+    ----------
+    insertion_end : {"release", "seated"}
+        ``"release"`` (default, the rule of the course report and of ``insertion-v1``): the
+        insertion ends at the release of the gripper. ``"seated"``: it ends where the part came
+        to rest on its seat for good, the first sample of the last run of seated samples (part
+        depth within 0.5 mm of the seat, :data:`segdmp.sim._outcome.SEAT_TOLERANCE_M`) that
+        lasts up to the release; a part not seated at the release ends there as with
+        ``"release"``. The two agree up to the human's last moments in the hole; they differ
+        by the pause of a human who holds the seated part before letting go
+        (:attr:`DemonstratorStyle.hold_in_hole_s`).
     """
 
-    def __init__(self) -> None:
+    def __init__(self, insertion_end: str = "release") -> None:
+        if insertion_end not in INSERTION_ENDS:
+            raise ValueError(
+                f"insertion_end must be one of {', '.join(INSERTION_ENDS)}, got {insertion_end!r}"
+            )
+        self.insertion_end = insertion_end
         self.reset(None)
 
     def reset(self, cell: Cell | None) -> None:
         self._phases: list[int] = []
+        self._seated: list[bool] = []
         self._start: int | None = None
-        self._end: int | None = None
+        self._release: int | None = None
 
     def observe(self, cell: Cell, observation: Observation, command: Command, index: int) -> None:
         phase = Phase.OTHER if command.phase is None else command.phase
@@ -108,11 +131,13 @@ class GroundTruthLabels:
             and cell.contact_force_N(cell.part, cell.fixture) > 0
         ):
             self._start = index
-        if self._start is not None and self._end is None and not cell.gripper_closed:
-            self._end = index
-        if self._start is not None and self._end is None:
-            phase = Phase.INSERTION
+        if self._start is not None and self._release is None and not cell.gripper_closed:
+            self._release = index
         self._phases.append(int(phase))
+        if self.insertion_end == "seated":
+            rel, _ = cell.part_in_fixture()
+            seat_m = cell.piece.seat_depth_m
+            self._seated.append(bool(cell.piece.insertion and -rel[2] >= seat_m - SEAT_TOLERANCE_M))
 
     @property
     def stop_requested(self) -> bool:
@@ -123,7 +148,12 @@ class GroundTruthLabels:
         ends with the recording."""
         if len(self._phases) != n_samples:
             raise RuntimeError(f"labelled {len(self._phases)} ticks of {n_samples} samples")
+        phases = np.asarray(self._phases)
         if self._start is None:
-            return np.asarray(self._phases), []
-        end = n_samples if self._end is None else self._end
-        return np.asarray(self._phases), [[self._start, end]]
+            return phases, []
+        end = n_samples if self._release is None else self._release
+        if self.insertion_end == "seated" and end > self._start and self._seated[end - 1]:
+            while end - 1 > self._start and self._seated[end - 2]:
+                end -= 1
+        phases[self._start : end] = int(Phase.INSERTION)
+        return phases, [[self._start, end]]

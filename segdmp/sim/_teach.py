@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
 from segdmp.data import Demonstration
@@ -39,6 +37,7 @@ def teach(
     progress: bool = False,
     config: CellConfig | None = None,
     contact_breaking_threshold_m: float | None = None,
+    insertion_end: str = "release",
 ) -> Demonstration:
     """A simulated human demonstrates ``task`` in the cell by kinesthetic teaching.
 
@@ -65,12 +64,16 @@ def teach(
         or the other).
     contact_breaking_threshold_m : float, optional
         See :class:`CellConfig` (default its default, 1 mm).
+    insertion_end : {"release", "seated"}
+        Where the labelled insertion ends (:class:`~segdmp.sim.GroundTruthLabels`): at the
+        gripper's release (default) or where the part came to rest on its seat; recorded as
+        ``metadata["insertion_end"]`` when it is ``"seated"``.
 
     Returns
     -------
     Demonstration
         125 Hz record with ground truth: the phase per sample, the insertion interval (first
-        part-fixture contact to the release), the human's force; ``metadata`` holds the task,
+        part-fixture contact to ``insertion_end``), the human's force; ``metadata`` holds the task,
         seed, style, goal, fit, the cell (``metadata["cell"]``, see
         :meth:`CellConfig.from_metadata`) and the outcome (``metadata["outcome"]["success"]``).
     """
@@ -110,6 +113,7 @@ def teach(
         if clashing:
             raise ValueError(f"give either config= or {', '.join(clashing)}, not both")
         seed = config.seed if seed is None else int(seed)
+    labels = GroundTruthLabels(insertion_end)  # refuses an unknown rule before any work
     rng = np.random.default_rng(np.random.SeedSequence([seed, 1729]))
     if style is None:
         style = DemonstratorStyle.random(rng)
@@ -119,25 +123,28 @@ def teach(
         outcome = run_episode(
             cell,
             teacher,
-            [OutcomeMonitor(protective_stop=False), GroundTruthLabels()],
+            [OutcomeMonitor(protective_stop=False), labels],
             progress=f"teach {config.task}" if progress else None,
         )
         metadata = {
             "task": config.task,
             "seed": seed,
             "source": "segdmp.sim.teach",
-            "style": dataclasses.asdict(style),
+            "style": style.to_dict(),
             "goal_offset_m": list(config.goal_offset_m),
             "goal_yaw_rad": config.goal_yaw_rad,
             "physics_hz": config.physics_hz,
-            "sensor": dataclasses.asdict(config.sensor),
+            "sensor": config.sensor.to_dict(),
             "grasp_force_limit_N": config.grasp.force_limit_N,
             "workpiece": cell.piece.parameters(),
             "wiggles": teacher.wiggle_count,
             "outcome": outcome.to_dict(),
             "scene": cell.scene,
         }
+        if insertion_end != "release":
+            metadata["insertion_end"] = insertion_end
         recording = outcome.recording
-        return recording.replace(metadata={**metadata, "cell": recording.metadata["cell"]})
+        kept = {k: v for k, v in recording.metadata.items() if k in ("cell", "sensor_draws")}
+        return recording.replace(metadata={**metadata, **kept})
     finally:
         cell.close()

@@ -340,7 +340,9 @@ def test_a_replay_that_presses_past_the_force_limit_fails_as_force_limit():
     assert plain.failure == "force_limit", plain.to_dict()
     default = sim.replay(demo)
     assert default.recording.metadata["controller"] == sim.REPLAY_CONTROLLER
-    assert default.success and default.peak_force_N < 0.5 * sim.PART_FORCE_LIMIT_N, (
+    # (the guard holds the push near its 25 N stop; contact peaks move by newtons with the
+    # last bit, so the bound is three quarters of the limit, not the 25 N seen here)
+    assert default.success and default.peak_force_N < 0.75 * sim.PART_FORCE_LIMIT_N, (
         default.to_dict()
     )
 

@@ -158,19 +158,14 @@ def execute(
             made = force_controlled(reference, centre_in_tool_m=centre)
             name = "force-control" if isinstance(made, ForceControlled) else name
         elif factory is guarded_force_control:
-            if not force_control:
-                raise ValueError(
-                    "the guarded-force-control controller is force control; it cannot run "
-                    "with force_control=False"
-                )
             made = guarded_force_control(reference, centre_in_tool_m=centre)
         else:
             made = factory(reference)
-            if not force_control and _is_force_controlled(made):
-                raise ValueError(
-                    f"the {name!r} controller is force control in the insertion; it cannot "
-                    "run with force_control=False (use controller='track')"
-                )
+        if not force_control and _is_force_controlled(made):
+            raise ValueError(
+                f"the {name!r} controller is force control in the insertion; it cannot "
+                "run with force_control=False (use controller='track')"
+            )
     else:
         raise TypeError(
             f"force_control must be True, False or a ForceCoupling, got {force_control!r}"

@@ -125,17 +125,11 @@ class SensorModel:
     @property
     def disturbed(self) -> bool:
         """Is any of the disturbances (drift, grasp bias, payload error, cable) switched on?"""
+        # every field past the paper's four is a disturbance's size, but the cable's time constant
         return any(
-            getattr(self, name) > 0.0
-            for name in (
-                "drift_force_N_per_s",
-                "drift_torque_Nm_per_s",
-                "grasp_bias_force_N",
-                "grasp_bias_torque_Nm",
-                "payload_mass_error",
-                "payload_com_error_m",
-                "cable_force_N",
-            )
+            getattr(self, f.name) > 0.0
+            for f in dataclasses.fields(self)
+            if f.name not in _PAPER_FIELDS and f.name != "cable_time_constant_s"
         )
 
     def to_dict(self) -> dict[str, float]:
